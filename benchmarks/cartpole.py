@@ -14,8 +14,10 @@ trials to criterion with censored runs counted at the cap), fixed for every nois
 acts greedily on its statistics and AHC samples its actor, as in their originals.
 
 SB3's DQN and PPO learn ``NoisyCartPole-v0`` (the 4 continuous variables, +1 per step, as the
-spec offers for deep RL) at three noise levels of model 1 for a fixed step budget (``DEEP``):
-the full grid at the tabular learners' caps would take days at SB3's speed.
+spec offers for deep RL) under the same criterion, caps and robustness test
+(``benchmarks/cartpole_deep.py``), on both noise models; at SB3's speed (about 1,000-2,000 steps/s
+against the runner's millions) they get every other noise level and fewer seeds per cell
+(``SCALES[...]["deep"]``), and the report says how many.
 
 An ablation runs model 1 with one noise source at a time (``SOURCES``) at two levels.
 
@@ -35,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.deep_baselines import make_deep_model
+from benchmarks.cartpole_deep import DEEP_DOMAIN, run_deep_cartpole
 from benchmarks.experiment_cli import SweepOptions, experiment_main
 from benchmarks.exploration_rule import choose_temperatures
 from benchmarks.markdown import markdown_table
@@ -43,7 +45,6 @@ from benchmarks.stats import format_ci
 from sb3_traces.sweep import make_grid
 
 DOMAIN = "NoisyCartPoleBoxes-v0"
-DEEP_DOMAIN = "NoisyCartPole-v0"
 NOISE_MODELS = ("proportional", "normalised")
 CRITERION = 10_000
 RESTARTS = 20
@@ -53,14 +54,15 @@ SCALES = {
     "quick": {
         "levels": (0.0, 0.04), "models": NOISE_MODELS, "seeds": range(2), "max_trials": 1_000, "max_steps": 300_000,
         "temperatures": (0.005, 0.02), "tuning_seeds": range(100, 101),
-        "deep": {"algorithms": ("dqn",), "levels": (0.0,), "seeds": range(1), "steps": 3_000},
+        "deep": {"seeds": {"dqn": range(1)}, "levels": (0.0,), "max_steps": 3_000},  # a smoke run
         "ablation": {"levels": (0.04,), "seeds": range(1)},
     },
     "paper": {
         "levels": tuple(round(0.01 * i, 2) for i in range(9)), "models": NOISE_MODELS, "seeds": range(20),
         "max_trials": 5_000, "max_steps": 500_000,
         "temperatures": (0.005, 0.01, 0.02, 0.05), "tuning_seeds": range(100, 103),
-        "deep": {"algorithms": ("dqn", "ppo"), "levels": (0.0, 0.04, 0.08), "seeds": range(2), "steps": 100_000},
+        # DQN spends the whole 500k-step cap (about 5 min a run); PPO stops at the criterion (about 1 min)
+        "deep": {"seeds": {"dqn": range(2), "ppo": range(10)}, "levels": (0.0, 0.02, 0.04, 0.06, 0.08)},
         "ablation": {"levels": (0.04, 0.08), "seeds": range(20)},
     },
 }
@@ -104,38 +106,11 @@ def run_tabular(key: dict[str, Any]) -> dict[str, Any]:
             "steps": run.steps, "robustness": robustness}
 
 
-def run_deep(key: dict[str, Any]) -> dict[str, Any]:
-    """One SB3 run for a fixed budget; learning time from the Monitor's episode lengths; robustness
-    of the deterministic policy if a trial reached the criterion."""
-    import gymnasium as gym
-    from stable_baselines3.common.monitor import Monitor
-
-    import sb3_traces  # noqa: F401
-
-    s = key["settings"]
-    env_kwargs = {"noise_model": s["noise_model"], "noise_level": s["noise_level"], "reward_mode": "survival"}
-    env = Monitor(gym.make(DEEP_DOMAIN, **env_kwargs))
-    model = make_deep_model(key["algorithm"], env, key["seed"], s["steps"])
-    model.learn(total_timesteps=s["steps"])
-    lengths = env.get_episode_lengths()
-    reached = [i + 1 for i, length in enumerate(lengths) if length >= CRITERION]
-    robustness = 0
-    if reached:
-        test = gym.make(DEEP_DOMAIN, **env_kwargs, start_state="random")
-        for restart in range(RESTARTS):
-            observation, _ = test.reset(seed=1_000_000 + key["seed"] * RESTARTS + restart)
-            for _ in range(CRITERION):
-                observation, _, terminated, truncated, _ = test.step(int(model.predict(observation, deterministic=True)[0]))
-                if terminated or truncated:
-                    break
-            robustness += int(not terminated)
-    return {"trials_to_criterion": reached[0] if reached else None, "censored": not reached, "trials": len(lengths),
-            "steps": s["steps"], "robustness": robustness}
-
-
 def run_cartpole_key(key: dict[str, Any]) -> dict[str, Any]:
     """The sweep's run function: tabular keys to the compiled runner, deep ones to SB3."""
-    return run_deep(key) if key["domain"] == DEEP_DOMAIN else run_tabular(key)
+    if key["domain"] == DEEP_DOMAIN:
+        return run_deep_cartpole(key, CRITERION, RESTARTS)
+    return run_tabular(key)
 
 
 def tabular_settings(config: dict[str, Any], model: str, level: float, hyper: dict[str, Any]) -> dict[str, Any]:
@@ -159,8 +134,10 @@ def main_keys(config: dict[str, Any], chosen: dict[str, float]) -> list[dict[str
         cells = [tabular_settings(config, m, level, hyper) for m in config["models"] for level in config["levels"]]
         keys += make_grid([name], [DOMAIN], config["seeds"], cells)
     deep = config["deep"]
-    cells = [{"noise_model": "proportional", "noise_level": level, "steps": deep["steps"]} for level in deep["levels"]]
-    keys += make_grid(list(deep["algorithms"]), [DEEP_DOMAIN], deep["seeds"], cells)
+    caps = {"max_trials": config["max_trials"], "max_steps": deep.get("max_steps", config["max_steps"])}
+    cells = [{"noise_model": m, "noise_level": level, **caps} for m in config["models"] for level in deep["levels"]]
+    for name, seeds in deep["seeds"].items():
+        keys += make_grid([name], [DEEP_DOMAIN], seeds, cells)
     return sorted(keys, key=lambda k: k["seed"])
 
 
@@ -218,10 +195,10 @@ def write_figures(records: list[dict[str, Any]], out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    tabular = [r for r in records if r["key"]["domain"] == DOMAIN]
-    grouped = cells(tabular)
-    max_trials = tabular[0]["key"]["settings"]["max_trials"]
+    grouped = cells(records)
+    max_trials = records[0]["key"]["settings"]["max_trials"]
     names = list(dict.fromkeys(k[0] for k in grouped))
+    deep = {r["key"]["algorithm"] for r in records if r["key"]["domain"] == DEEP_DOMAIN}
     models = list(dict.fromkeys(k[1] for k in grouped))
     for metric, filename in (("learning time", "learning_time.png"), ("robustness", "robustness.png")):
         figure, axes = plt.subplots(1, len(models), figsize=(6 * len(models), 4.5), sharey=True, squeeze=False)
@@ -229,15 +206,16 @@ def write_figures(records: list[dict[str, Any]], out: Path) -> None:
             for name in names:
                 levels = sorted(level for (n, m, level) in grouped if n == name and m == model)
                 x = np.array(levels) * 100
+                style = {"linestyle": "--", "marker": "s", "label": f"{name} (SB3)"} if name in deep else {"marker": "o", "label": name}
                 if metric == "robustness":
                     y = [np.mean([r["robustness"] for r in grouped[(name, model, level)]]) for level in levels]
-                    axis.plot(x, y, marker="o", label=name)
+                    axis.plot(x, y, **style)
                     continue
                 stats = [censored_median(grouped[(name, model, level)]) for level in levels]
                 median = np.array([s[0] for s in stats])
                 finite = np.isfinite(median)
                 cap = max_trials
-                line, = axis.plot(x[finite], median[finite], marker="o", label=name)
+                line, = axis.plot(x[finite], median[finite], **style)
                 low = np.array([s[1] for s in stats])
                 high = np.minimum(np.array([s[2] for s in stats]), cap)
                 axis.fill_between(x[finite], low[finite], high[finite], color=line.get_color(), alpha=0.12)
@@ -248,7 +226,7 @@ def write_figures(records: list[dict[str, Any]], out: Path) -> None:
                         axis.annotate(str(c), (xi, yi), fontsize=7, color=line.get_color(), xytext=(2, 2), textcoords="offset points")
             axis.set_title(f"noise model: {model}")
             axis.set_xlabel("noise level (%)")
-            axis.set_xlim(-0.3, max(x) + 0.3 if len(x) else 8.3)
+            axis.set_xlim(-0.3, 100 * max(k[2] for k in grouped if k[1] == model) + 0.3)
             if metric == "learning time":
                 axis.set_yscale("log")
                 axis.set_ylabel("trials to criterion (median)")
@@ -273,22 +251,41 @@ def _median_text(results: list[dict[str, Any]]) -> str:
 def write_report(tuning, records, chosen, tuning_means, scale: str, out: Path, ablation=()) -> str:
     write_figures(records, out)
     tabular = [r for r in records if r["key"]["domain"] == DOMAIN]
-    grouped = cells(tabular)
-    names = list(dict.fromkeys(k[0] for k in grouped))
+    deep_records = [r for r in records if r["key"]["domain"] == DEEP_DOMAIN]
+    grouped = cells(records)
+    names = list(dict.fromkeys(r["key"]["algorithm"] for r in [*tabular, *deep_records]))
+    deep_names = {r["key"]["algorithm"] for r in deep_records}
+    header = ["noise", *[f"{n} (SB3)" if n in deep_names else n for n in names]]
     config = tabular[0]["key"]["settings"]
+
+    def cell_text(name, model, level, text_of):
+        results = grouped.get((name, model, level))
+        return text_of(results) if results else "not run"
+
     sections = []
-    for model in dict.fromkeys(k[1] for k in grouped):
+    for model in dict.fromkeys(r["key"]["settings"]["noise_model"] for r in tabular):
         levels = sorted({k[2] for k in grouped if k[1] == model})
-        time_rows = [[f"{level:.0%}", *[_median_text(grouped[(n, model, level)]) for n in names]] for level in levels]
-        robust_rows = [[f"{level:.0%}", *[format_ci([r["robustness"] for r in grouped[(n, model, level)]], 1) for n in names]]
-                       for level in levels]
+        time_rows = [[f"{level:.0%}", *[cell_text(n, model, level, _median_text) for n in names]] for level in levels]
+        robust_rows = [[f"{level:.0%}", *[cell_text(n, model, level, lambda rs: format_ci([r["robustness"] for r in rs], 1))
+                                          for n in names]] for level in levels]
         sections += [f"### Noise model: {model}", "", "Trials to criterion: median [quartiles] (censored runs / runs).", "",
-                     markdown_table(["noise", *names], time_rows), "",
+                     markdown_table(header, time_rows), "",
                      "Robustness score (0-20): mean ± 95 % t half-width; censored runs score 0.", "",
-                     markdown_table(["noise", *names], robust_rows), ""]
-    deep = cells([r for r in records if r["key"]["domain"] == DEEP_DOMAIN])
-    deep_rows = [[n, m, f"{level:.0%}", _median_text(rs), format_ci([r["robustness"] for r in rs], 1), f"{rs[0]['steps']:,}"]
-                 for (n, m, level), rs in deep.items()]
+                     markdown_table(header, robust_rows), ""]
+    deep_text = ""
+    if deep_records:
+        seeds_per_cell = ", ".join(f"{n} {len({r['key']['seed'] for r in deep_records if r['key']['algorithm'] == n})}"
+                                   for n in dict.fromkeys(r["key"]["algorithm"] for r in deep_records))
+        deep_levels = sorted({r["key"]["settings"]["noise_level"] for r in deep_records})
+        deep_caps = deep_records[0]["key"]["settings"]
+        same = deep_caps["max_steps"] == config["max_steps"]
+        deep_text = (f"SB3 columns: `{DEEP_DOMAIN}` (the four continuous variables, +1 per step), SB3 defaults by the "
+                     f"rule in `benchmarks/deep_baselines.py`, the same criterion and frozen robustness test, "
+                     + ("the same caps; " if same else f"caps {deep_caps['max_trials']:,} trials or {deep_caps['max_steps']:,} steps; ")
+                     + 
+                     f"{len(deep_records)} runs, seeds per cell: {seeds_per_cell}; noise levels "
+                     f"{', '.join(f'{level:.0%}' for level in deep_levels)} only (SB3 steps about a thousand times slower "
+                     f"than the compiled tabular runner).")
     temperatures = sorted({t for by_t in tuning_means.values() for t in by_t})
     tuning_rows = [[n, *[f"{tuning_means[n][t]:.0f}" for t in temperatures], chosen[n]] for n in tuning_means]
     seeds = sorted({r["key"]["seed"] for r in tabular})
@@ -298,6 +295,8 @@ def write_report(tuning, records, chosen, tuning_means, scale: str, out: Path, a
         f"{len(tabular)} tabular runs: {len(seeds)} seeds per cell, caps {config['max_trials']:,} trials or "
         f"{config['max_steps']:,} steps (a run reaching a cap first is censored). Criterion: one trial of {CRITERION:,} "
         f"steps. Robustness: {RESTARTS} frozen greedy restarts from uniform ±0.05 states, seeds 1,000,000 + run seed.",
+        "",
+        deep_text,
         "",
         "![learning time](learning_time.png)",
         "",
@@ -310,10 +309,6 @@ def write_report(tuning, records, chosen, tuning_means, scale: str, out: Path, a
         f"{sorted({r['key']['seed'] for r in tuning})}; BOXES and AHC use their own action rules.",
         "",
         markdown_table(["learner", *[f"T = {t:g}" for t in temperatures], "chosen T"], tuning_rows),
-        "",
-        "## SB3 deep-RL baselines (`NoisyCartPole-v0`, continuous observation, +1 per step)",
-        "",
-        markdown_table(["algorithm", "noise model", "noise", "trials to criterion", "robustness", "budget (steps)"], deep_rows),
         "",
         *(ablation_section(list(ablation)) if ablation else []),
         f"Command: `python -m benchmarks.cartpole --scale {scale}`; raw results: `results.jsonl`, `tuning.jsonl`.",

@@ -149,9 +149,9 @@ def cartpole_section(records: list[dict[str, Any]]) -> tuple[list[str], list[lis
             rows.append([model, name, *medians, f"{int(sum(censored_share[model][name]))}/{len(censored_share[model][name])}",
                          format_ci(robustness[model][name], 1)])
     deep = cartpole.cells([r for r in records if r["key"]["domain"] == cartpole.DEEP_DOMAIN])
-    for name, model in sorted({(n, m) for n, m, _ in deep}):
+    for model, name in sorted({(m, n) for n, m, _ in deep}):
         runs = [r for (n, m, _), results in deep.items() if (n, m) == (name, model) for r in results]
-        rows.append([f"{model} (SB3, {runs[0]['steps']:,} steps, continuous obs, +1/step)", name,
+        rows.append([model, f"{name} (SB3)",
                      *[_median_text(deep.get((name, model, level))) for level in shown],
                      f"{sum(r['censored'] for r in runs)}/{len(runs)}", format_ci([r["robustness"] for r in runs], 1)])
     lines = [
@@ -159,8 +159,8 @@ def cartpole_section(records: list[dict[str, Any]]) -> tuple[list[str], list[lis
         "",
         f"{len(tabular):,} tabular runs ({len(seeds)} seeds per cell, noise {levels[0]:.0%}-{levels[-1]:.0%}), "
         "sensor noise and disturbance both on; censored = no 10,000-step trial before the cap. "
-        "SB3 rows: the continuous-observation env with +1 per step, model 1 only, at the levels run; their last two "
-        "columns cover just those runs. "
+        "SB3 rows: the continuous-observation env with +1 per step, the same caps and robustness test, fewer seeds "
+        "and levels (cartpole/report.md says which; '-': level not run); their last two columns cover just those runs. "
         "Per-level tables, the temperature choice and the SB3 baselines: [cartpole/report.md](cartpole/report.md).",
         "",
         markdown_table(["noise model", "algorithm", *[f"median trials, {level:.0%}" for level in shown],
