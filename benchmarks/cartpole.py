@@ -280,7 +280,8 @@ def write_report(tuning, records, chosen, tuning_means, scale: str, out: Path, a
         deep_caps = deep_records[0]["key"]["settings"]
         same = deep_caps["max_steps"] == config["max_steps"]
         deep_text = (f"SB3 columns: `{DEEP_DOMAIN}` (the four continuous variables, +1 per step), SB3 defaults by the "
-                     f"rule in `benchmarks/deep_baselines.py`, the same criterion and frozen robustness test, "
+                     f"rule in `benchmarks/deep_baselines.py`, the same criterion and frozen robustness test (deterministic "
+                     f"actions; restart seeds 1,000,000 + {RESTARTS} × run seed + restart), "
                      + ("the same caps; " if same else f"caps {deep_caps['max_trials']:,} trials or {deep_caps['max_steps']:,} steps; ")
                      + 
                      f"{len(deep_records)} runs, seeds per cell: {seeds_per_cell}; noise levels "
@@ -292,7 +293,7 @@ def write_report(tuning, records, chosen, tuning_means, scale: str, out: Path, a
     lines = [
         f"# Noisy pole-and-cart ({scale} scale)",
         "",
-        f"{len(tabular)} tabular runs: {len(seeds)} seeds per cell, caps {config['max_trials']:,} trials or "
+        f"{len(tabular):,} tabular runs: {len(seeds)} seeds per cell, caps {config['max_trials']:,} trials or "
         f"{config['max_steps']:,} steps (a run reaching a cap first is censored). Criterion: one trial of {CRITERION:,} "
         f"steps. Robustness: {RESTARTS} frozen greedy restarts from uniform ±0.05 states, seeds 1,000,000 + run seed.",
         "",
