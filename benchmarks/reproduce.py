@@ -159,8 +159,8 @@ def cartpole_section(records: list[dict[str, Any]]) -> tuple[list[str], list[lis
         "",
         f"{len(tabular):,} tabular runs ({len(seeds)} seeds per cell, noise {levels[0]:.0%}-{levels[-1]:.0%}), "
         "sensor noise and disturbance both on; censored = no 10,000-step trial before the cap. "
-        "SB3 rows: the continuous-observation env with +1 per step, the same caps and robustness test, fewer seeds "
-        "and levels (cartpole/report.md says which; '-': level not run); their last two columns cover just those runs. "
+        "SB3 rows: the continuous-observation env with +1 per step, the same criterion and robustness test, fewer "
+        "seeds and levels (cartpole/report.md gives them and the caps; '-': level not run); their last two columns cover just those runs. "
         "Per-level tables, the temperature choice and the SB3 baselines: [cartpole/report.md](cartpole/report.md).",
         "",
         markdown_table(["noise model", "algorithm", *[f"median trials, {level:.0%}" for level in shown],
