@@ -13,7 +13,7 @@ Exploration: the paper gives none, so the Boltzmann learners take theirs from
 trials to criterion with censored runs counted at the cap), fixed for every noise level. BOXES
 acts greedily on its statistics and AHC samples its actor, as in their originals.
 
-SB3's DQN and PPO learn ``NoisyCartPole-v0`` (the 4 continuous variables, +1 per step, as the
+SB3's DQN, PPO and A2C learn ``NoisyCartPole-v0`` (the 4 continuous variables, +1 per step, as the
 spec offers for deep RL) under the same criterion, caps and robustness test
 (``benchmarks/cartpole_deep.py``), on both noise models; at SB3's speed (about 1,000-2,000 steps/s
 against the runner's millions) they get every other noise level and fewer seeds per cell
@@ -61,8 +61,9 @@ SCALES = {
         "levels": tuple(round(0.01 * i, 2) for i in range(9)), "models": NOISE_MODELS, "seeds": range(20),
         "max_trials": 5_000, "max_steps": 500_000,
         "temperatures": (0.005, 0.01, 0.02, 0.05), "tuning_seeds": range(100, 103),
-        # DQN spends the whole 500k-step cap (about 5 min a run); PPO stops at the criterion (about 1 min)
-        "deep": {"seeds": {"dqn": range(2), "ppo": range(10)}, "levels": (0.0, 0.02, 0.04, 0.06, 0.08)},
+        # DQN spends the whole 500k-step cap (about 5 min a run); A2C stops at the criterion after
+        # 50k-480k steps (1-9 min) and PPO after 35k-130k (about 1 min)
+        "deep": {"seeds": {"dqn": range(2), "ppo": range(10), "a2c": range(1)}, "levels": (0.0, 0.02, 0.04, 0.06, 0.08)},
         "ablation": {"levels": (0.04, 0.08), "seeds": range(20)},
     },
 }

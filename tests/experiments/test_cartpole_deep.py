@@ -43,7 +43,7 @@ def test_side_by_side_robustness_counts_what_one_at_a_time_counts():
     assert deep_robustness(model, NOISY, seeds, criterion) == expected
 
 
-@pytest.mark.parametrize("algorithm", ["dqn", "ppo"])
+@pytest.mark.parametrize("algorithm", ["dqn", "ppo", "a2c"])
 def test_learning_stops_on_the_step_the_first_trial_reaches_the_criterion(algorithm):
     result = run_deep_cartpole(_key(algorithm, max_trials=100, max_steps=10_000), criterion=5, restarts=3)
     # every cart-pole trial from rest lasts longer than 5 steps, so the first one is the criterion trial
