@@ -15,9 +15,9 @@ acts greedily on its statistics and AHC samples its actor, as in their originals
 
 SB3's DQN, PPO and A2C learn ``NoisyCartPole-v0`` (the 4 continuous variables, +1 per step, as the
 spec offers for deep RL) under the same criterion, caps and robustness test
-(``benchmarks/cartpole_deep.py``), on both noise models; at SB3's speed (about 1,000-2,000 steps/s
-against the runner's millions) they get every other noise level and fewer seeds per cell
-(``SCALES[...]["deep"]``), and the report says how many.
+(``benchmarks/cartpole_deep.py``), on both noise models. PPO runs the tabular grid; at SB3's speed (about 1,000-2,000 steps/s
+against the runner's millions) DQN and A2C get every other noise level and fewer seeds per cell
+(``SCALES[...]["deep"]["runs"]``), and the report says how many.
 
 An ablation runs model 1 with one noise source at a time (``SOURCES``) at two levels.
 
@@ -54,16 +54,19 @@ SCALES = {
     "quick": {
         "levels": (0.0, 0.04), "models": NOISE_MODELS, "seeds": range(2), "max_trials": 1_000, "max_steps": 300_000,
         "temperatures": (0.005, 0.02), "tuning_seeds": range(100, 101),
-        "deep": {"seeds": {"dqn": range(1)}, "levels": (0.0,), "max_steps": 3_000},  # a smoke run
+        "deep": {"runs": {"dqn": {"seeds": range(1), "levels": (0.0,)}}, "max_steps": 3_000},  # a smoke run
         "ablation": {"levels": (0.04,), "seeds": range(1)},
     },
     "paper": {
         "levels": tuple(round(0.01 * i, 2) for i in range(9)), "models": NOISE_MODELS, "seeds": range(20),
         "max_trials": 5_000, "max_steps": 500_000,
         "temperatures": (0.005, 0.01, 0.02, 0.05), "tuning_seeds": range(100, 103),
-        # DQN spends the whole 500k-step cap (about 5 min a run); A2C stops at the criterion after
-        # 50k-480k steps (1-9 min) and PPO after 35k-130k (about 1 min)
-        "deep": {"seeds": {"dqn": range(2), "ppo": range(10), "a2c": range(1)}, "levels": (0.0, 0.02, 0.04, 0.06, 0.08)},
+        # PPO stops at the criterion after 35k-130k steps (under a minute a run) and gets the tabular
+        # grid; DQN spends the whole 500k-step cap (about 5 min) and A2C 50k-480k steps (1-9 min), so
+        # they get every other level and fewer seeds
+        "deep": {"runs": {"ppo": {"seeds": range(20), "levels": tuple(round(0.01 * i, 2) for i in range(9))},
+                          "dqn": {"seeds": range(2), "levels": (0.0, 0.02, 0.04, 0.06, 0.08)},
+                          "a2c": {"seeds": range(1), "levels": (0.0, 0.02, 0.04, 0.06, 0.08)}}},
         "ablation": {"levels": (0.04, 0.08), "seeds": range(20)},
     },
 }
@@ -136,9 +139,9 @@ def main_keys(config: dict[str, Any], chosen: dict[str, float]) -> list[dict[str
         keys += make_grid([name], [DOMAIN], config["seeds"], cells)
     deep = config["deep"]
     caps = {"max_trials": config["max_trials"], "max_steps": deep.get("max_steps", config["max_steps"])}
-    cells = [{"noise_model": m, "noise_level": level, **caps} for m in config["models"] for level in deep["levels"]]
-    for name, seeds in deep["seeds"].items():
-        keys += make_grid([name], [DEEP_DOMAIN], seeds, cells)
+    for name, grid in deep["runs"].items():
+        cells = [{"noise_model": m, "noise_level": level, **caps} for m in config["models"] for level in grid["levels"]]
+        keys += make_grid([name], [DEEP_DOMAIN], grid["seeds"], cells)
     return sorted(keys, key=lambda k: k["seed"])
 
 
@@ -275,9 +278,16 @@ def write_report(tuning, records, chosen, tuning_means, scale: str, out: Path, a
                      markdown_table(header, robust_rows), ""]
     deep_text = ""
     if deep_records:
-        seeds_per_cell = ", ".join(f"{n} {len({r['key']['seed'] for r in deep_records if r['key']['algorithm'] == n})}"
-                                   for n in dict.fromkeys(r["key"]["algorithm"] for r in deep_records))
-        deep_levels = sorted({r["key"]["settings"]["noise_level"] for r in deep_records})
+        tabular_levels = sorted({r["key"]["settings"]["noise_level"] for r in tabular})
+
+        def grid_text(name: str) -> str:
+            runs = [r["key"] for r in deep_records if r["key"]["algorithm"] == name]
+            levels = sorted({k["settings"]["noise_level"] for k in runs})
+            shown = "every level" if levels == tabular_levels else ", ".join(f"{level:.0%}" for level in levels)
+            seeds = len({k["seed"] for k in runs})
+            return f"{name} {seeds} seed{'s' if seeds > 1 else ''} at {shown}"
+
+        grids = "; ".join(grid_text(n) for n in dict.fromkeys(r["key"]["algorithm"] for r in deep_records))
         deep_caps = deep_records[0]["key"]["settings"]
         same = deep_caps["max_steps"] == config["max_steps"]
         deep_text = (f"SB3 columns: `{DEEP_DOMAIN}` (the four continuous variables, +1 per step), SB3 defaults by the "
@@ -285,9 +295,8 @@ def write_report(tuning, records, chosen, tuning_means, scale: str, out: Path, a
                      f"actions; restart seeds 1,000,000 + {RESTARTS} × run seed + restart), "
                      + ("the same caps; " if same else f"caps {deep_caps['max_trials']:,} trials or {deep_caps['max_steps']:,} steps; ")
                      + 
-                     f"{len(deep_records)} runs, seeds per cell: {seeds_per_cell}; noise levels "
-                     f"{', '.join(f'{level:.0%}' for level in deep_levels)} only (SB3 steps about a thousand times slower "
-                     f"than the compiled tabular runner).")
+                     f"{len(deep_records)} runs: {grids} (SB3 steps about a thousand times slower than the "
+                     f"compiled tabular runner, so the slow ones get fewer runs).")
     temperatures = sorted({t for by_t in tuning_means.values() for t in by_t})
     tuning_rows = [[n, *[f"{tuning_means[n][t]:.0f}" for t in temperatures], chosen[n]] for n in tuning_means]
     seeds = sorted({r["key"]["seed"] for r in tabular})
