@@ -15,9 +15,9 @@ acts greedily on its statistics and AHC samples its actor, as in their originals
 
 SB3's DQN, PPO and A2C learn ``NoisyCartPole-v0`` (the 4 continuous variables, +1 per step, as the
 spec offers for deep RL) under the same criterion, caps and robustness test
-(``benchmarks/cartpole_deep.py``), on both noise models. PPO runs the tabular grid; at SB3's speed (about 1,000-2,000 steps/s
-against the runner's millions) DQN and A2C get every other noise level and fewer seeds per cell
-(``SCALES[...]["deep"]["runs"]``), and the report says how many.
+(``benchmarks/cartpole_deep.py``), on both noise models. PPO runs the tabular grid; at SB3's
+speed (about 1,000-2,000 steps/s against the runner's millions) DQN and A2C get every other noise
+level and fewer seeds per cell (``SCALES[...]["deep"]["runs"]``), and the report says how many.
 
 An ablation runs model 1 with one noise source at a time (``SOURCES``) at two levels.
 
@@ -46,6 +46,8 @@ from sb3_traces.sweep import make_grid
 
 DOMAIN = "NoisyCartPoleBoxes-v0"
 NOISE_MODELS = ("proportional", "normalised")
+#: the paper's noise levels, 0-8 %
+PAPER_LEVELS = tuple(round(0.01 * i, 2) for i in range(9))
 CRITERION = 10_000
 RESTARTS = 20
 BOLTZMANN_LEARNERS = ("qlearning", "ptrace", "qtrace", "ctrace")
@@ -58,15 +60,15 @@ SCALES = {
         "ablation": {"levels": (0.04,), "seeds": range(1)},
     },
     "paper": {
-        "levels": tuple(round(0.01 * i, 2) for i in range(9)), "models": NOISE_MODELS, "seeds": range(20),
+        "levels": PAPER_LEVELS, "models": NOISE_MODELS, "seeds": range(20),
         "max_trials": 5_000, "max_steps": 500_000,
         "temperatures": (0.005, 0.01, 0.02, 0.05), "tuning_seeds": range(100, 103),
         # PPO stops at the criterion after 35k-130k steps (under a minute a run) and gets the tabular
         # grid; DQN spends the whole 500k-step cap (about 5 min) and A2C 50k-480k steps (1-9 min), so
         # they get every other level and fewer seeds
-        "deep": {"runs": {"ppo": {"seeds": range(20), "levels": tuple(round(0.01 * i, 2) for i in range(9))},
-                          "dqn": {"seeds": range(2), "levels": (0.0, 0.02, 0.04, 0.06, 0.08)},
-                          "a2c": {"seeds": range(1), "levels": (0.0, 0.02, 0.04, 0.06, 0.08)}}},
+        "deep": {"runs": {"ppo": {"seeds": range(20), "levels": PAPER_LEVELS},
+                          "dqn": {"seeds": range(2), "levels": PAPER_LEVELS[::2]},
+                          "a2c": {"seeds": range(1), "levels": PAPER_LEVELS[::2]}}},
         "ablation": {"levels": (0.04, 0.08), "seeds": range(20)},
     },
 }
