@@ -67,8 +67,15 @@ def epsilon_greedy_action(q_row: np.ndarray, epsilon: float, u: float) -> int:
 
 @numba.njit(cache=True)
 def is_policy_action(q_row: np.ndarray, action: int) -> bool:
-    """A policy action has the largest value in its state; ties count as policy (ALGORITHMS.md)."""
-    return q_row[action] >= row_max(q_row)
+    """Whether ``action`` is the greedy policy's action: the first action with the largest value, as
+    :func:`greedy_action` and ``predict(deterministic=True)`` pick it. Any other action, a tied one
+    included, is a non-policy action (it ends P-/C-Trace's segment, cuts Watkins' trace).
+
+    Counting every tied action as a policy action would deadlock C-Trace on a continuing task: all
+    Q start equal, so no action would ever be non-policy, no segment would end and the table would
+    never change.
+    """
+    return action == greedy_action(q_row)
 
 
 @numba.njit(cache=True)

@@ -33,17 +33,16 @@ def actor_critic_act(table, s, mode, temperature, epsilon, u):
     Two actions (pole.c): ``p = 1 / (1 + exp(-clamp(w[s], -50, 50)))``, action 1 ("push right") if
     ``u < p``. More actions (**generalisation**): softmax over the preferences ``w[s, :]``.
     GREEDY mode takes the most probable action (ties: the first); ``is_policy`` says whether the
-    action is a most probable one.
+    action is that one (the tie rule of every learner: a tied action other than the first is
+    non-policy).
     """
     w = table.w[s]
     if w.shape[0] == 1:
         h = min(max(w[0], -WEIGHT_CLAMP), WEIGHT_CLAMP)
         p = 1.0 / (1.0 + np.exp(-h))
-        if mode == GREEDY:
-            a = 1 if p > 0.5 else 0
-        else:
-            a = 1 if u < p else 0
-        return a, (p >= 0.5) if a == 1 else (p <= 0.5)
+        greedy = 1 if p > 0.5 else 0
+        a = greedy if mode == GREEDY else (1 if u < p else 0)
+        return a, a == greedy
     a = greedy_action(w) if mode == GREEDY else boltzmann_action(w, 1.0, u)
     return a, is_policy_action(w, a)
 

@@ -7,7 +7,7 @@
     if the next action is greedy: e *= gamma lambda,  else: e <- 0   (the cut)
 
 The next action is only known at the next call, so the decay or the cut is applied at the start of
-that call, from its ``is_policy`` flag (judged on Q when the action is chosen, ties greedy).
+that call, from its ``is_policy`` flag (judged on Q when the action is chosen: greedy = the first action of largest value).
 
 **Peng** (Peng & Williams 1996, "Incremental multi-step Q-learning", the two-error algorithm;
 Sutton & Barto 1998, sec. 7.6), with V(x) = max_b Q(x, b) and Q, V as before this step::
