@@ -96,11 +96,19 @@ def mouse_counts(forward_mm, lateral_mm, residual_forward, residual_lateral, noi
     counts_forward += params[P_MOUSE_SD_COUNTS] * noise[3]
     counts_lateral = residual_lateral + lateral_mm * params[P_COUNTS_PER_MM]
     counts_lateral += params[P_MOUSE_SD_COUNTS] * noise[4]
-    whole_forward = math.floor(counts_forward)
-    whole_lateral = math.floor(counts_lateral)
-    return (
-        int(whole_forward),
-        int(whole_lateral),
-        counts_forward - whole_forward,
-        counts_lateral - whole_lateral,
-    )
+    whole_forward, residual_forward = whole_counts(counts_forward)
+    whole_lateral, residual_lateral = whole_counts(counts_lateral)
+    return whole_forward, whole_lateral, residual_forward, residual_lateral
+
+
+@numba.njit(cache=True)
+def whole_counts(counts):
+    """Split ``counts`` into the whole counts the mouse reports (floor) and the remainder it keeps,
+    in [0, 1) for every finite input. ``counts - floor(counts)`` alone rounds to exactly 1.0 for a
+    tiny negative input (-1e-17: floor -1, remainder 1 - 1e-17 = 1.0 in float64): that is the next
+    whole count, with nothing left over."""
+    whole = math.floor(counts)
+    remainder = counts - whole
+    if remainder >= 1.0:
+        return int(whole) + 1, 0.0
+    return int(whole), remainder + 0.0  # + 0.0 turns a signed zero into +0.0
