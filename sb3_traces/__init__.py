@@ -6,6 +6,10 @@ namespaced (``"sb3_traces/Hexapod-v0"``).
 
 __version__ = "0.1.0"
 
+from sb3_traces import compile_cache
+
+compile_cache.install()  # before any compiled function is defined: the cache follows every edit
+
 import sb3_traces.envs  # noqa: F401  (registers the environments)
 import sb3_traces.envs.study  # noqa: F401
 import sb3_traces.hardware  # noqa: F401

@@ -12,37 +12,22 @@ from compiled code becomes an indirect call through a C wrapper (about 2x slower
 as globals, the learner's calls are direct calls LLVM can inline, and the compiled loop is cached
 like any other kernel.
 
-Each copy gets its own qualified name, so its own cache file, tagged with the learner's functions
-and a hash of the package's sources: numba checks only the timestamp of the file that defines a
-function, not of the functions it calls, so without the hash an edited update rule in another
-file would keep running from a stale cache.
+Each copy gets its own qualified name, so its own cache file, tagged with the learner's
+functions, and is marked as depending on the package (``compile_cache``): its cache follows an
+edit anywhere in the package, even when the loop itself lives outside it (``benchmarks/``).
 """
 
 from __future__ import annotations
 
-import hashlib
-import pathlib
 import re
 import types
 from typing import Callable
 
 import numba
 
-_PACKAGE_ROOT = pathlib.Path(__file__).resolve().parents[1]
+from sb3_traces.compile_cache import DEPENDS_ON_PACKAGE
+
 _compiled: dict[tuple[Callable, Callable, Callable], Callable] = {}
-_source_hash: str | None = None
-
-
-def package_source_hash() -> str:
-    """Short hash of every ``.py`` file of the package (names and contents)."""
-    global _source_hash
-    if _source_hash is None:
-        digest = hashlib.sha1()
-        for path in sorted(_PACKAGE_ROOT.rglob("*.py")):
-            digest.update(str(path.relative_to(_PACKAGE_ROOT)).encode())
-            digest.update(path.read_bytes())
-        _source_hash = digest.hexdigest()[:10]
-    return _source_hash
 
 
 def _dispatcher_name(function: Callable, role: str) -> str:
@@ -78,7 +63,8 @@ def bind_learner(
         if step_function is not None:
             namespace["learner_step"] = step_function
         copy = types.FunctionType(loop.__code__, namespace, loop.__name__, loop.__defaults__, loop.__closure__)
-        copy.__qualname__ = f"{loop.__qualname__}__{tag}__{package_source_hash()}"
+        copy.__qualname__ = f"{loop.__qualname__}__{tag}"
+        setattr(copy, DEPENDS_ON_PACKAGE, True)
         copy.__module__ = loop.__module__
         copy.__doc__ = loop.__doc__
         _compiled[key] = numba.njit(cache=True)(copy)

@@ -8,6 +8,7 @@ loops and SB3 batches that ``bind_learner`` compiles per learner.
 from __future__ import annotations
 
 import json
+import pathlib
 import subprocess
 import sys
 import textwrap
@@ -55,3 +56,45 @@ def test_second_fresh_process_compiles_nothing():
     bound = [name for name in second["hits"] if "__" in name and second["hits"][name]]
     assert any(name.startswith("_cartpole_learning_loop") for name in bound), second["hits"]
     assert any(name.startswith("_step_batch") for name in bound), second["hits"]
+
+
+EDIT_PROBE = textwrap.dedent(
+    """
+    import numpy as np
+    import sb3_traces
+    from sb3_traces.common.traces import CONTINUING
+    from sb3_traces.qlearning.kernel import q_learning_update
+
+    assert sb3_traces.__file__.startswith({root!r}), sb3_traces.__file__
+    q = np.zeros((2, 2))
+    q_learning_update(q, 0, 0, 1.0, CONTINUING, 1, 0.5, 0.9)
+    print(q[0, 0])
+    """
+)
+
+
+def test_an_edit_to_a_helper_in_another_file_recompiles_its_callers(tmp_path):
+    """``q_learning_update`` (qlearning/kernel.py) calls ``row_max`` (common/action_selection.py):
+    after ``row_max`` changes, a fresh process must run the new code, not the cached caller."""
+    import shutil
+
+    import sb3_traces
+
+    root = tmp_path / "copy"
+    shutil.copytree(pathlib.Path(sb3_traces.__file__).parent, root / "sb3_traces",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+
+    def probe() -> float:
+        script = EDIT_PROBE.format(root=str(root))
+        result = subprocess.run([sys.executable, "-c", script], cwd=root, capture_output=True, text=True,
+                                timeout=600, check=True)
+        return float(result.stdout.strip().splitlines()[-1])
+
+    assert probe() == 0.5  # 0.5 * (1 + 0.9 * max(0, 0)), compiled and cached
+    assert probe() == 0.5  # loaded from the cache
+    helper = root / "sb3_traces" / "common" / "action_selection.py"
+    source = helper.read_text()
+    edited = source.replace("    best = q_row[0]\n", "    best = q_row[0] + 10.0\n", 1)
+    assert edited != source
+    helper.write_text(edited)
+    assert probe() == 0.5 * (1.0 + 0.9 * 10.0)
