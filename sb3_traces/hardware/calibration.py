@@ -22,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import numbers
 import os
 from typing import Any, Sequence
 
@@ -60,14 +61,18 @@ class ServoCalibration:
     def __post_init__(self) -> None:
         if self.name not in SERVO_NAMES:
             raise ValueError(f"unknown servo name {self.name!r}; use one of {SERVO_NAMES}")
-        if not isinstance(self.channel, int) or not 0 <= self.channel <= 23:
+        if not isinstance(self.channel, int) or isinstance(self.channel, bool) or not 0 <= self.channel <= 23:
             raise ValueError(f"{self.name}: channel must be an int in 0..23, got {self.channel!r}")
+        for field in ("min_us", "neutral_us", "max_us"):
+            value = getattr(self, field)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ValueError(f"{self.name}: {field} must be a number of microseconds, got {value!r}")
         if not 0 < self.min_us <= self.neutral_us <= self.max_us <= MAX_PULSE_US:
             raise ValueError(
                 f"{self.name}: need 0 < min_us <= neutral_us <= max_us <= {MAX_PULSE_US}, got "
                 f"{self.min_us}, {self.neutral_us}, {self.max_us}"
             )
-        if self.direction not in (1, -1):
+        if isinstance(self.direction, bool) or self.direction not in (1, -1):
             raise ValueError(f"{self.name}: direction must be 1 or -1, got {self.direction!r}")
 
 
@@ -138,7 +143,15 @@ class Calibration:
         for joint in JOINTS:
             if joint not in joint_range:
                 raise ValueError(f"joint_range needs {JOINTS}, got {sorted(joint_range)}")
-            low, mid, high = (float(v) for v in joint_range[joint])
+            values = joint_range[joint]
+            if isinstance(values, (str, bytes)) or not hasattr(values, "__len__") or len(values) != 3:
+                raise ValueError(f"joint_range[{joint!r}] needs three values (low, mid, high), got {values!r}")
+            try:
+                low, mid, high = (float(v) for v in values)
+            except (TypeError, ValueError):
+                raise ValueError(f"joint_range[{joint!r}] needs three numbers (low, mid, high), got {values!r}") from None
+            if not all(math.isfinite(v) for v in (low, mid, high)):
+                raise ValueError(f"joint_range[{joint!r}] must be finite, got {values!r}")
             if not low < mid < high:
                 raise ValueError(f"joint_range[{joint!r}] must be (low, mid, high) with low < mid < high")
             self.joint_range[joint] = (low, mid, high)

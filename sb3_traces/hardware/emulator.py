@@ -2,15 +2,21 @@
 
 :class:`HexapodEmulator` is the device side of a serial line, byte for byte: it parses the
 Maestro compact and Pololu protocols (with or without CRC-7) and the Mini SSC protocol, answers
-Get Position / Get Errors, keeps the Maestro's error register (every error sends the servos
-home, as on the board), obeys Go Home and the board's serial-timeout watchdog, and drives the simulator's pure functions with the commanded pulses:
-``servos.servo_step`` plays the servos (the Maestro's Get Position then reports the joint's
-position, as with the board's speed limit matched to the servos), ``mechanics.body_displacement``
-and ``mechanics.mouse_counts`` move the body and the dragged mouse. The mouse is offered as a
-PS/2 packet stream (:meth:`mouse_bytes`) and as 14-bit counters on two spare channels.
+Get Position / Get Errors / Get Moving State, keeps the Maestro's error register (every error
+sends the servos home, as on the board), obeys Go Home and the board's serial-timeout watchdog,
+and drives the simulator's pure functions with the commanded pulses: ``servos.servo_step`` plays
+the servos (the Maestro's Get Position then reports the joint's position, as with the board's
+speed limit matched to the servos), ``mechanics.body_displacement`` and
+``mechanics.mouse_counts`` move the body and the dragged mouse. The mouse is offered as a PS/2
+packet stream (:meth:`mouse_bytes`) and, unless ``counter_channels=None`` (a stock board), as
+14-bit counters on two spare channels.
 
-It knows the four Maestro commands the drivers use (:mod:`.maestro`); any other command byte
-is a protocol error, as a malformed command is on the board.
+It knows the Maestro servo commands of :mod:`.maestro` (Set Target, Set Multiple Targets, Set
+Speed, Set Acceleration, Get Position, Get Moving State, Get Errors, Go Home); any other command
+byte is a protocol error, as on the board. Speed and acceleration limits are stored
+(:attr:`speeds`, :attr:`accelerations`) but the simulated servos keep the simulator's speeds.
+A Pololu-protocol packet for another device number is ignored up to the next command byte, as
+a board on a shared line does (guide 5.c).
 
 Time is emulated: ``(clock() - start) * time_scale`` seconds, advanced before every command and
 every mouse read, in sub-steps of at most one control period; the noise of a sub-step of length
@@ -18,14 +24,18 @@ every mouse read, in sub-steps of at most one control period; the noise of a sub
 random walk, whatever the host's polling rate).
 
 Faults for tests: :attr:`pending_output` (bytes sent at the next host transfer, ahead of any
-reply: stale bytes after a write, garbage in front of a query's reply),
-:attr:`silent` (drop replies: read timeouts), :attr:`errors` (set flags by hand).
-Reach it through ``hexapod://name`` (:mod:`sb3_traces.hardware.urlhandler`) or a pseudo-terminal
-(``python -m sb3_traces.hardware.serve_pty``).
+reply: stale bytes after a write, garbage in front of a query's reply), :attr:`silent` (drop
+replies: read timeouts, or a one-way fault when the board still hears), :attr:`reply_delay`
+(replies sent that many ``clock`` seconds late: :meth:`late_output` releases them),
+:attr:`reply_filter` (rewrite any reply: corrupted bytes), :attr:`errors` (set flags by hand).
+What the board saw is counted in :attr:`command_counts` (per command byte) and
+:attr:`watchdog_trips`. Reach it through ``hexapod://name`` (:mod:`sb3_traces.hardware.urlhandler`)
+or a pseudo-terminal (``python -m sb3_traces.hardware.serve_pty``).
 """
 
 from __future__ import annotations
 
+import collections
 import math
 import threading
 import time
@@ -36,6 +46,7 @@ import numpy as np
 from sb3_traces.envs.hexapod.constants import (
     N_JOINTS,
     P_CONTROL_PERIOD,
+    P_SERVO_POSITION_SD,
     draw_noise,
     hexapod_params,
 )
@@ -47,8 +58,16 @@ from sb3_traces.hardware.odometry import COUNTER_MODULUS
 
 N_CHANNELS = 24
 MIN_ADVANCE_S = 1e-3  # shorter intervals are accumulated, not simulated one by one
-#: Data bytes after each Maestro command byte (compact form, before any CRC).
-DATA_LENGTH = {maestro.SET_TARGET: 3, maestro.GET_POSITION: 1, maestro.GET_ERRORS: 0, maestro.GO_HOME: 0}
+#: Data bytes after each Maestro command byte (compact form, before any CRC); Set Multiple
+#: Targets has 2 + 2 * count, its count being its first data byte.
+DATA_LENGTH = {maestro.SET_TARGET: 3, maestro.SET_SPEED: 3, maestro.SET_ACCELERATION: 3,
+               maestro.GET_POSITION: 1, maestro.GET_MOVING_STATE: 0, maestro.GET_ERRORS: 0,
+               maestro.GO_HOME: 0, maestro.SET_MULTIPLE_TARGETS: 1}
+#: Commands whose first data byte is a channel number.
+CHANNEL_COMMANDS = (maestro.SET_TARGET, maestro.SET_SPEED, maestro.SET_ACCELERATION, maestro.GET_POSITION)
+#: Get Moving State: a servo still farther from its target than this many times the simulator's
+#: settled-position sd (normalised joint units) is moving.
+MOVING_SD = 3.0
 
 
 class HexapodEmulator:
@@ -64,6 +83,8 @@ class HexapodEmulator:
     :param home: the channels' "on startup or error" setting: ``"off"`` (no pulses, factory
         default) or ``"neutral"`` (the calibration's neutral pulses)
     :param counter_channels: the two channels reporting the forward and lateral mouse counters
+        (a convention of this emulator), or None for a stock board: no counters, every unused
+        channel answers Get Position with its target (0 when off)
     :param mini_ssc_center_us: pulse for Mini SSC position 127
     :param mini_ssc_range_us: pulse offset for Mini SSC positions 0 and 254
     :param noise_scale: multiplies the simulator's noise (0: a deterministic robot)
@@ -86,10 +107,10 @@ class HexapodEmulator:
             raise ValueError("time_scale must be > 0, serial_timeout and noise_scale >= 0")
         self.calibration = calibration or Calibration.default()
         servo_channels = set(int(c) for c in self.calibration.channels)
-        if servo_channels & set(counter_channels):
+        if counter_channels is not None and servo_channels & set(counter_channels):
             raise ValueError(f"counter_channels {counter_channels} collide with servo channels {sorted(servo_channels)}")
         self.crc, self.device_number, self.serial_timeout, self.home = crc, device_number, serial_timeout, home
-        self.counter_channels = tuple(counter_channels)
+        self.counter_channels = () if counter_channels is None else tuple(counter_channels)
         self.mini_ssc = {"center_us": mini_ssc_center_us, "range_us": mini_ssc_range_us}
         self.noise_scale = noise_scale
         self.params = hexapod_params(**(params or {}))
@@ -106,9 +127,17 @@ class HexapodEmulator:
         self.counters = [0, 0]  # forward, lateral mickeys (unwrapped)
         self.body_mm = np.zeros(2)  # true forward, lateral travel
         self.errors = maestro.MaestroError(0)
+        self.speeds = np.zeros(N_CHANNELS, dtype=np.int64)  # Set Speed, 0 = no limit
+        self.accelerations = np.zeros(N_CHANNELS, dtype=np.int64)  # Set Acceleration, 0 = no limit
         self.pending_output = bytearray()
         self.silent = False
+        self.reply_delay = 0.0
+        self.reply_filter: Callable[[bytes, bytes], bytes] | None = None
+        self._late: list[tuple[float, bytes]] = []
         self.commands_seen = 0
+        self.command_counts: collections.Counter[int] = collections.Counter()
+        self.watchdog_trips = 0
+        self._ignoring = False  # skipping a Pololu-protocol packet addressed to another device
         self._mouse = bytearray()
         self._parser = bytearray()
         self._awaiting_baud = detect_baud
@@ -125,6 +154,7 @@ class HexapodEmulator:
                 if not self.errors & maestro.MaestroError.SERIAL_TIMEOUT:
                     self._simulate_until(self._last_valid_command + self.serial_timeout)
                     self._fault(maestro.MaestroError.SERIAL_TIMEOUT)
+                    self.watchdog_trips += 1
             self._simulate_until(now)
 
     def _simulate_until(self, until: float) -> None:
@@ -154,7 +184,8 @@ class HexapodEmulator:
 
     # -- the serial line -------------------------------------------------------------------
     def receive(self, data: bytes) -> bytes:
-        """Feed bytes from the host; return the bytes the board sends back."""
+        """Feed bytes from the host; return the bytes the board sends back now (late replies,
+        with :attr:`reply_delay` set, come from :meth:`late_output`)."""
         with self._lock:
             self.advance()
             out = bytearray()
@@ -163,6 +194,10 @@ class HexapodEmulator:
                     if byte != maestro.POLOLU_START:  # which also starts a Pololu-protocol command
                         continue
                     self._awaiting_baud = False
+                if self._ignoring:  # another device's packet lasts until the next command byte
+                    if byte < 0x80:
+                        continue
+                    self._ignoring = False
                 self._parser.append(byte)
                 reply = self._parse()
                 if reply is not None and not self.silent:
@@ -170,7 +205,18 @@ class HexapodEmulator:
             if self.pending_output:  # injected bytes go out with the next transfer
                 out = self.pending_output + out
                 self.pending_output = bytearray()
+            if self.reply_delay > 0 and out:
+                self._late.append((self.clock() + self.reply_delay, bytes(out)))
+                return b""
             return bytes(out)
+
+    def late_output(self) -> bytes:
+        """Replies held back by :attr:`reply_delay` whose time has come."""
+        with self._lock:
+            now = self.clock()
+            due = [data for at, data in self._late if at <= now]
+            self._late = [(at, data) for at, data in self._late if at > now]
+            return b"".join(due)
 
     def _parse(self) -> bytes | None:
         """Act on the parser buffer once it holds a complete command; return a reply or None."""
@@ -194,6 +240,10 @@ class HexapodEmulator:
             del buf[:-1]
             return self._parse()
         pololu = first == maestro.POLOLU_START
+        if pololu and len(buf) == 2 and buf[1] != self.device_number:
+            del buf[:]  # addressed to another board on the line: ignored, whatever it says
+            self._ignoring = True
+            return None
         header = 3 if pololu else 1
         if len(buf) < header:
             return None
@@ -202,7 +252,10 @@ class HexapodEmulator:
             del buf[:]
             self._fault(maestro.MaestroError.SERIAL_PROTOCOL)
             return None
-        length = header + DATA_LENGTH[command] + (1 if self.crc else 0)
+        length = header + DATA_LENGTH[command]
+        if command == maestro.SET_MULTIPLE_TARGETS and len(buf) > header:
+            length += 1 + 2 * buf[header]  # first channel, then a (low, high) pair per target
+        length += 1 if self.crc else 0
         if len(buf) < length:
             return None
         packet = bytes(buf[:length])
@@ -212,29 +265,55 @@ class HexapodEmulator:
             if maestro.crc7(packet) != crc:
                 self._fault(maestro.MaestroError.SERIAL_CRC)
                 return None
-        if pololu and packet[1] != self.device_number:
-            return None  # addressed to another board on the line
-        return self._execute(command, packet[header:])
+        reply = self._execute(command, packet[header:])
+        if reply is not None and self.reply_filter is not None:
+            reply = self.reply_filter(bytes([command]) + packet[header:], reply)
+        return reply
 
     def _valid_command(self) -> None:
         self.commands_seen += 1
         self._last_valid_command = self.now
 
     def _execute(self, command: int, data: bytes) -> bytes | None:
-        if command in (maestro.SET_TARGET, maestro.GET_POSITION) and data[0] >= N_CHANNELS:
+        if command in CHANNEL_COMMANDS and data[0] >= N_CHANNELS:
             self._fault(maestro.MaestroError.SERIAL_PROTOCOL)  # no such channel: ignored, no reply
             return None
-        self._valid_command()
-        if command == maestro.SET_TARGET:
-            self.targets[data[0]] = data[1] | (data[2] << 7)
+        if command == maestro.SET_MULTIPLE_TARGETS and not (data[0] >= 1 and data[1] + data[0] <= N_CHANNELS):
+            self._fault(maestro.MaestroError.SERIAL_PROTOCOL)
             return None
-        if command == maestro.GET_POSITION:
+        self._valid_command()
+        self.command_counts[command] += 1
+        value = data[-2] | (data[-1] << 7) if len(data) >= 3 else 0
+        if command == maestro.SET_TARGET:
+            self.targets[data[0]] = value
+        elif command == maestro.SET_MULTIPLE_TARGETS:
+            count, first = data[0], data[1]
+            for k in range(count):
+                self.targets[first + k] = data[2 + 2 * k] | (data[3 + 2 * k] << 7)
+        elif command == maestro.SET_SPEED:
+            self.speeds[data[0]] = value
+        elif command == maestro.SET_ACCELERATION:
+            self.accelerations[data[0]] = min(value, maestro.MAX_ACCELERATION)
+        elif command == maestro.GET_POSITION:
             return self._position(data[0]).to_bytes(2, "little")
-        if command == maestro.GET_ERRORS:
+        elif command == maestro.GET_MOVING_STATE:
+            return bytes([int(self._moving())])
+        elif command == maestro.GET_ERRORS:
             value, self.errors = int(self.errors), maestro.MaestroError(0)
             return value.to_bytes(2, "little")
-        self._go_home()  # GO_HOME
+        else:  # GO_HOME
+            self._go_home()
         return None
+
+    def _moving(self) -> bool:
+        """A powered servo is still on its way to its target (beyond its settling noise)."""
+        pulses = self._servo_pulses()
+        if not pulses.any():
+            return False
+        current = self.calibration.pulses(self.joints)
+        targets = self.calibration.joints(np.where(pulses == 0, current, pulses))
+        tolerance = MOVING_SD * self.noise_scale * self.params[P_SERVO_POSITION_SD] + 1e-3
+        return bool(np.max(np.abs(self.joints - targets)) > tolerance)
 
     def _position(self, channel: int) -> int:
         if channel in self.counter_channels:

@@ -17,3 +17,8 @@ class ResponseTimeoutError(HardwareError):
 
 class GarbageReplyError(HardwareError):
     """The board answered bytes that cannot be a reply to the query (noise, wrong baud rate)."""
+
+
+class PersistentBoardError(HardwareError):
+    """The board's error flags came back on every check, across a reset: a setting disagrees
+    (CRC, device number, baud rate, ...). Not retried: learning stops with the likely cause."""

@@ -6,14 +6,17 @@ in the sensor's own frame converted to "+forward = mouse +Y (PS/2 up), +lateral 
 
 - :class:`PS2StreamMouse`: the legacy 3-byte PS/2 packet stream on a serial port (or URL);
 - :class:`EvdevMouse`: a Linux input device (``/dev/input/eventN``) through python-evdev
-  (optional extra ``sb3-traces[evdev]``, imported only when a device path is opened);
+  (optional extra ``sb3-traces[evdev]``, imported only when a device path is opened): a USB
+  mouse, the paper's set-up (:func:`find_mice` lists the candidates);
 - :class:`BoardCounterMouse`: counts the servo board itself reports, read with Maestro Get
   Position on two spare channels holding 14-bit wrapping counters (a board-side convention:
-  the emulator implements it; a real Maestro needs a script or a co-processor to provide it).
+  the emulator implements it; a stock Maestro has no such counters, so a real one needs a
+  script or a co-processor to provide them).
 """
 
 from __future__ import annotations
 
+import logging
 from typing import Any
 
 import serial
@@ -21,9 +24,34 @@ import serial
 from sb3_traces.hardware import ps2
 from sb3_traces.hardware.errors import LinkLostError
 
+logger = logging.getLogger(__name__)
+
 # Linux input ABI (linux/input-event-codes.h): stable, so no evdev import is needed to decode.
+EV_SYN, SYN_REPORT, SYN_DROPPED = 0x00, 0x00, 0x03
 EV_REL, REL_X, REL_Y = 0x02, 0x00, 0x01
 COUNTER_MODULUS = 1 << 14  # Get Position replies carry 14 bits
+
+
+def find_mice() -> list[str] | None:
+    """``"/dev/input/event5 (Logitech USB Optical Mouse)"`` for each readable input device that
+    reports relative X and Y motion; None when python-evdev is not installed."""
+    try:
+        import evdev
+    except ImportError:
+        return None
+    found = []
+    for path in evdev.list_devices():
+        try:
+            device = evdev.InputDevice(path)
+        except OSError:  # unplugged meanwhile, or not readable
+            continue
+        try:
+            relative = device.capabilities().get(EV_REL, [])
+            if REL_X in relative and REL_Y in relative:
+                found.append(f"{path} ({device.name})")
+        finally:
+            device.close()
+    return found
 
 
 class PS2StreamMouse:
@@ -61,6 +89,10 @@ class EvdevMouse:
         with evdev's ``read()`` (an iterable of events with ``type``, ``code``, ``value``; raising
         ``BlockingIOError`` when no event is pending) and ``close()``
     :param grab: take the device exclusively, so the robot's mouse does not move the desktop pointer
+
+    When the kernel's event buffer overflows it sends ``SYN_DROPPED``; the events after it up to
+    the next ``SYN_REPORT`` are an incomplete frame and are ignored, as the kernel's input
+    documentation asks (``dropped`` counts them; that motion is lost).
     """
 
     def __init__(self, device: Any, *, grab: bool = False):
@@ -73,6 +105,8 @@ class EvdevMouse:
             if grab:
                 device.grab()
         self.device = device
+        self.dropped = 0
+        self._skipping = False  # inside the incomplete frame after a SYN_DROPPED
         self.discard()
 
     def _events(self):
@@ -84,7 +118,7 @@ class EvdevMouse:
             raise LinkLostError(f"mouse device lost: {exc}") from exc
 
     def discard(self) -> None:
-        self._events()
+        self.read()
 
     def close(self) -> None:
         self.device.close()
@@ -92,7 +126,13 @@ class EvdevMouse:
     def read(self) -> tuple[int, int]:
         dx = dy = 0
         for event in self._events():
-            if event.type == EV_REL and event.code == REL_X:
+            if event.type == EV_SYN and event.code == SYN_DROPPED:
+                self.dropped += 1
+                self._skipping = True
+                logger.warning("the mouse's event buffer overflowed (SYN_DROPPED, %d so far): motion lost", self.dropped)
+            elif self._skipping:
+                self._skipping = not (event.type == EV_SYN and event.code == SYN_REPORT)
+            elif event.type == EV_REL and event.code == REL_X:
                 dx += event.value
             elif event.type == EV_REL and event.code == REL_Y:
                 dy += event.value

@@ -17,15 +17,33 @@ every ``control_period`` seconds, on a schedule that starts at the end of :meth:
 4. observation ``encoding.encode_box(joints, triggers)``, reward as ``Hexapod-v0``:
    ``reward_scale * (forward - lateral_penalty * |lateral|)`` in mickeys.
 
-Faults: a lost link, a reply timeout or garbage that persists after one retry ends the episode
-with ``truncated=True`` and ``info["link_lost"]``; the next :meth:`reset` reconnects (bounded by
-``reconnect_timeout``, then :class:`~sb3_traces.hardware.errors.LinkLostError`). Errors that
-mean the board lost a command (CRC, protocol, overrun, ...) make the step resend its targets;
-a serial-timeout error (the board's watchdog sent the servos home) truncates the episode.
+Faults (each one ends in a known state, never in a silently wrong reading):
+
+- A lost link, a reply timeout or garbage that persists after one retry: the env sends Go Home
+  (it may still reach a board that hears but cannot answer), closes the port and ends the
+  episode with ``truncated=True`` and ``info["link_lost"]``. The next :meth:`reset` reconnects,
+  bounded by ``reconnect_timeout`` (then :class:`~sb3_traces.hardware.errors.LinkLostError`).
+  While it waits it stays quiet for longer than ``board_serial_timeout`` after every
+  unanswered probe, so the board's own watchdog fires and sends the servos home.
+- Board errors: those that mean the board lost a command (CRC, protocol, overrun, ...) make the
+  step resend its targets; a serial-timeout error (the watchdog sent the servos home) truncates
+  the episode. Errors on ``board_error_steps`` checks in a row truncate it
+  (``info["board_errors_persist"]``); if they come back after the reset,
+  :class:`~sb3_traces.hardware.errors.PersistentBoardError` stops ``learn()``, naming the flags
+  and their likely cause (``maestro.likely_causes``: CRC, device number, baud rate, ...).
+- Read-back positions outside the calibrated limits are garbage (retried); a mouse reading
+  beyond what one step can move (:func:`~sb3_traces.hardware.health.max_step_counts`, from the
+  robot's ``params``) is a fault: reward 0, ``info["odometry_fault"]``, the mouse resynchronised.
+- Servos that move for ``silent_mouse_steps`` steps while the mouse reads exactly zero give one
+  ``RuntimeWarning`` naming the ``mouse`` setting.
+
 Reset moves slowly (``reset_duration``) to a neutral stance: alphas centred, feet down, and with
 a read-back board waits (``settle_timeout``) until the servos report they are there.
 E-stop (Go Home, then servos off when ``estop="off"``) on :meth:`close`, on any exception
-raised inside the env, on Ctrl-C anywhere and at exit (:mod:`.estop`).
+raised inside the env, on Ctrl-C anywhere, at exit (:mod:`.estop`), and when the env is garbage
+collected. An exception *outside* the env (say in a notebook cell) leaves it open: use it as a
+context manager (``with gym.make("HexapodSerial-v0", ...) as env:``) or call ``close()``, and
+set the board's Serial timeout, which sends the servos home whenever the host falls silent.
 """
 
 from __future__ import annotations
@@ -33,6 +51,7 @@ from __future__ import annotations
 import logging
 import os
 import time
+import warnings
 from typing import Any
 
 import gymnasium as gym
@@ -43,6 +62,7 @@ from sb3_traces.envs.hexapod.constants import (
     BETA_MIN,
     CONTROL_PERIOD_S,
     P_CONTROL_PERIOD,
+    P_COUNTS_PER_MM,
     SERVO_NOISE_SIZE,
     hexapod_params,
 )
@@ -53,8 +73,10 @@ from sb3_traces.envs.hexapod.servos import servo_step
 from sb3_traces.hardware import estop as estop_registry
 from sb3_traces.hardware import maestro, mini_ssc
 from sb3_traces.hardware.calibration import Calibration
-from sb3_traces.hardware.errors import GarbageReplyError, HardwareError, LinkLostError, ResponseTimeoutError
-from sb3_traces.hardware.odometry import BoardCounterMouse, EvdevMouse, PS2StreamMouse, mounted
+from sb3_traces.hardware.errors import (
+    GarbageReplyError, HardwareError, LinkLostError, PersistentBoardError, ResponseTimeoutError)
+from sb3_traces.hardware.health import ErrorStreak, SilentMouseWatch, max_step_counts
+from sb3_traces.hardware.odometry import BoardCounterMouse, EvdevMouse, PS2StreamMouse, find_mice, mounted
 from sb3_traces.hardware.servo_board import MaestroBoard, MiniSSCBoard
 from sb3_traces.hardware.traffic_log import TrafficLog
 
@@ -63,6 +85,26 @@ PROTOCOLS = ("maestro", "mini_ssc")
 RETRIED_FAULTS = (ResponseTimeoutError, GarbageReplyError)
 #: Reset waits (up to ``settle_timeout``) until every read-back joint is this close to the stance.
 SETTLED_JOINT_ERROR = 0.1
+#: After an unanswered probe the reconnect loop stays quiet this many board serial timeouts.
+WATCHDOG_MARGIN = 1.5
+_REQUIRED = object()
+MOUSE_CHOICES = (
+    "mouse='evdev:/dev/input/eventN': a USB mouse dragged behind the robot, read through Linux's evdev "
+    "(the paper's set-up; pip install 'sb3-traces[evdev]')",
+    "mouse='/dev/ttyUSB1' (any port or pyserial URL): the packet stream of a PS/2 mouse on a serial adapter",
+    "mouse='board': counters the board reports on counter_channels (22, 23 by default): the emulator "
+    "does this, a stock Maestro does not",
+    "mouse=<object>: your own odometry, with read() -> (forward, lateral) counts and discard()",
+    "mouse=None: no odometry at all, every reward 0 (to test the link only)",
+)
+
+
+def _mouse_required() -> TypeError:
+    mice = find_mice()
+    found = ("python-evdev is not installed, so no mouse was looked for" if mice is None
+             else f"mice found: {', '.join(mice)}" if mice else "no readable evdev mouse was found")
+    return TypeError("HexapodSerial-v0 needs mouse=, the odometry that turns the robot's motion into "
+                     "rewards; one of:\n  " + "\n  ".join(MOUSE_CHOICES) + f"\n({found})")
 
 
 def _open_port(url: str, baudrate: int, timeout: float) -> Any:
@@ -74,17 +116,34 @@ def _open_port(url: str, baudrate: int, timeout: float) -> Any:
         raise ValueError(f"bad port {url!r}: {exc}") from exc
 
 
+def _check_counter_channels(channels: Any, calibration: Calibration) -> None:
+    """``mouse="board"``: two distinct channel numbers, none of them driving a servo."""
+    channels = tuple(channels)
+    if (len(channels) != 2 or len(set(channels)) != 2
+            or not all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c <= maestro.MAX_CHANNEL
+                       for c in channels)):
+        raise ValueError(f"counter_channels must be two distinct channels in 0..{maestro.MAX_CHANNEL}, got {channels!r}")
+    servos = {int(c): s.name for c, s in zip(calibration.channels, calibration.servos)}
+    taken = {c: servos[c] for c in channels if c in servos}
+    if taken:
+        raise ValueError(f"counter_channels {channels} include servo channels {taken}: move the counters or the "
+                         "servos in the calibration")
+
+
 class HexapodSerialEnv(gym.Env):
     """The hexapod over a serial servo board (module docstring).
 
-    :param port: the board's port: a device path (``"/dev/ttyACM0"``) or any pyserial URL
-        (``"hexapod://bench"``, ``"rfc2217://host:port"``, ...)
+    :param port: the board's port: a device path (``"/dev/ttyACM0"``, or the link the emulator's
+        ``sb3-traces emulator --link /tmp/hexapod`` prints) or any pyserial URL
+        (``"rfc2217://host:port"``; ``"hexapod://NAME"`` is an emulator plugged in *in this process*
+        with ``sb3_traces.hardware.plug(NAME, HexapodEmulator())``)
     :param protocol: ``"maestro"`` (Pololu Maestro compact/Pololu protocol) or ``"mini_ssc"``
     :param calibration: a :class:`Calibration`, a path to its JSON file, or None for
         :meth:`Calibration.default`
-    :param mouse: ``"board"`` (counters on ``counter_channels``, Maestro only), a port or URL
-        carrying a PS/2 packet stream, ``"evdev:/dev/input/eventN"``, an odometry object (with
-        ``read()`` and ``discard()``), or None (no odometry: every reward is 0)
+    :param mouse: required, the odometry: ``"evdev:/dev/input/eventN"`` (a USB mouse, the paper's
+        set-up), a port or URL carrying a PS/2 packet stream, ``"board"`` (counters on
+        ``counter_channels``: the emulator's convention, not a stock Maestro's), an odometry
+        object (with ``read()`` and ``discard()``), or None (no odometry: every reward is 0)
     :param mouse_forward: which mouse axis points forward (``"+y"``, ``"-y"``, ``"+x"``, ``"-x"``)
     :param control_period: seconds per step (the paper's robot: about 0.36 s)
     :param baudrate: the board's baud rate (the Maestro detects it automatically)
@@ -98,16 +157,27 @@ class HexapodSerialEnv(gym.Env):
     :param reset_duration: seconds taken to move to the neutral stance at reset
     :param reset_steps: intermediate poses on the way there
     :param settle_timeout: then wait at most this long for the read-back joints to arrive
-    :param reconnect_timeout: how long :meth:`reset` keeps trying to reconnect, seconds
+    :param reconnect_timeout: how long :meth:`reset` keeps trying to reconnect, seconds (long
+        enough for a USB adapter to come back, or the emulator to restart from cold)
     :param reconnect_interval: pause between reconnection attempts, seconds
-    :param estop: ``"home"`` (Go Home: the board's configured home) or ``"off"`` (then no pulses)
+    :param board_serial_timeout: the board's Serial timeout setting in seconds (Maestro Control
+        Center, Serial Settings; 0 if it is off). Recommended: on, at 1 s, the default here. A
+        control period or reset pace as long as it is refused (the watchdog would fire in every
+        step), and after an unanswered probe the reconnect loop is silent for 1.5 times it
+    :param board_error_steps: board error checks in a row that end the episode (and stop
+        learning if they come back after the reset)
+    :param silent_mouse_steps: steps with moving servos and a mouse reading exactly zero before
+        the env warns (once) that the odometry is not connected
+    :param estop: ``"home"`` (Go Home: the board's configured home) or ``"off"`` (then no pulses;
+        Maestro only)
     :param traffic_log: path of a raw traffic log (appended; see :mod:`.traffic_log`), or None
     :param counter_channels: the board channels with the forward and lateral mouse counters
     :param continuous_observation: the simulator's continuous Box(6) instead of Discrete(1024)
     :param lateral_penalty: weight of ``|lateral|`` in the reward, as in ``Hexapod-v0``
     :param reward_scale: multiplies the reward, as in ``Hexapod-v0``
     :param params: simulator constants the host uses (the reflexes' ``lifted_beta``, servo speeds
-        for a Mini SSC's dead reckoning)
+        for a Mini SSC's dead reckoning, ``stride_mm`` and ``counts_per_mm`` for the bound on one
+        step's odometry: set ``counts_per_mm`` to your mouse's counts per inch / 25.4)
     :param mini_ssc_center_us: a Mini SSC board's pulse at position 127
     :param mini_ssc_range_us: a Mini SSC board's pulse offset at positions 0 and 254
     """
@@ -120,7 +190,7 @@ class HexapodSerialEnv(gym.Env):
         *,
         protocol: str = "maestro",
         calibration: Calibration | str | os.PathLike | None = None,
-        mouse: Any = "board",
+        mouse: Any = _REQUIRED,
         mouse_forward: str = "+y",
         control_period: float = CONTROL_PERIOD_S,
         baudrate: int = 115200,
@@ -133,8 +203,11 @@ class HexapodSerialEnv(gym.Env):
         reset_duration: float = 2.0,
         reset_steps: int = 20,
         settle_timeout: float = 3.0,
-        reconnect_timeout: float = 10.0,
+        reconnect_timeout: float = 30.0,
         reconnect_interval: float = 0.5,
+        board_serial_timeout: float = 1.0,
+        board_error_steps: int = 5,
+        silent_mouse_steps: int = 50,
         estop: str = "home",
         traffic_log: str | os.PathLike | None = None,
         counter_channels: tuple[int, int] = (22, 23),
@@ -151,6 +224,11 @@ class HexapodSerialEnv(gym.Env):
             raise ValueError(f"protocol must be one of {PROTOCOLS}, got {protocol!r}")
         if estop not in ("home", "off"):
             raise ValueError(f"estop must be 'home' or 'off', got {estop!r}")
+        if estop == "off" and protocol == "mini_ssc":
+            raise ValueError("estop='off' needs protocol='maestro': a Mini SSC cannot switch its pulses off "
+                             "(its e-stop is the neutral stance); use estop='home'")
+        if mouse is _REQUIRED:
+            raise _mouse_required()
         if not (mouse is None or isinstance(mouse, str) or (hasattr(mouse, "read") and hasattr(mouse, "discard"))):
             raise TypeError(f"mouse must be 'board', a port/URL, 'evdev:PATH', an odometry object (read, discard) "
                             f"or None, got {mouse!r}")
@@ -159,9 +237,17 @@ class HexapodSerialEnv(gym.Env):
                              "give a PS/2 port, 'evdev:/dev/input/eventN' or None")
         for name, value in (("control_period", control_period), ("reset_duration", reset_duration),
                             ("settle_timeout", settle_timeout),
-                            ("reconnect_timeout", reconnect_timeout), ("reconnect_interval", reconnect_interval)):
+                            ("reconnect_timeout", reconnect_timeout), ("reconnect_interval", reconnect_interval),
+                            ("board_serial_timeout", board_serial_timeout)):
             if not np.isfinite(value) or value < 0:
                 raise ValueError(f"{name} must be finite and >= 0 seconds, got {value}")
+        if protocol == "maestro" and board_serial_timeout > 0:
+            pause = max(control_period, reset_duration / max(int(reset_steps), 1))
+            if pause >= board_serial_timeout:
+                raise ValueError(
+                    f"control_period {control_period} s (or reset_duration / reset_steps) is not shorter than "
+                    f"board_serial_timeout {board_serial_timeout} s: the board's watchdog would fire between "
+                    "commands; lengthen the board's Serial timeout and pass it as board_serial_timeout")
         for name, value in (("read_timeout", read_timeout), ("reply_timeout", reply_timeout)):
             if not np.isfinite(value) or value <= 0:
                 raise ValueError(f"{name} must be finite and > 0 seconds (every wait is bounded), got {value}")
@@ -181,6 +267,8 @@ class HexapodSerialEnv(gym.Env):
         elif not isinstance(calibration, Calibration):
             calibration = Calibration.load(calibration)
         self.calibration = calibration
+        if mouse == "board":
+            _check_counter_channels(counter_channels, calibration)
         self.mouse_spec, self.mouse_forward = mouse, mouse_forward
         mounted(None, mouse_forward)  # validates the orientation now, not at the first reset
         self.control_period, self.crc, self.device_number = control_period, crc, device_number
@@ -189,7 +277,11 @@ class HexapodSerialEnv(gym.Env):
         self.reset_duration, self.reset_steps = reset_duration, int(reset_steps)
         self.settle_timeout = settle_timeout
         self.reconnect_timeout, self.reconnect_interval = reconnect_timeout, reconnect_interval
+        self.board_serial_timeout = board_serial_timeout
         self.estop_mode, self.counter_channels = estop, tuple(counter_channels)
+        self._error_streak = ErrorStreak(board_error_steps)
+        self._silent_mouse = SilentMouseWatch(silent_mouse_steps)
+        self.max_step_counts = max_step_counts(self.params)
         self.mini_ssc = {"center_us": mini_ssc_center_us, "range_us": mini_ssc_range_us}
         self._log_file = open(traffic_log, "a") if traffic_log is not None else None
 
@@ -202,6 +294,7 @@ class HexapodSerialEnv(gym.Env):
         self.overruns = 0
         self.reconnects = 0
         self.board_faults = 0
+        self.odometry_faults = 0
         estop_registry.register(self)
 
     # -- connection --------------------------------------------------------------------------
@@ -213,8 +306,10 @@ class HexapodSerialEnv(gym.Env):
         self._ports = [port]
         channels = self.calibration.channels
         if self.protocol == "maestro":
+            limits = list(zip(self.calibration.min_q, self.calibration.max_q))
             self.board = MaestroBoard(port, channels, crc=self.crc, device_number=self.device_number,
-                                      detect_baud=self.detect_baud, reply_timeout=self.reply_timeout)
+                                      detect_baud=self.detect_baud, reply_timeout=self.reply_timeout,
+                                      position_limits=limits)
             self._retry(self.board.errors)  # clears old flags and proves the board answers
         else:
             servos = self.calibration.servos
@@ -249,6 +344,14 @@ class HexapodSerialEnv(gym.Env):
                 pass
         self._ports, self.board, self.odometry = [], None, None
 
+    def _link_lost(self, exc: Exception) -> None:
+        """Declare the link lost: Go Home first (a board that hears but cannot answer still obeys),
+        then close, and say nothing more until the reconnect loop (module docstring)."""
+        logger.warning("link to %s lost mid-episode (%s): servos sent home, truncating; reset() reconnects",
+                       self.port_url, exc)
+        self.emergency_stop()
+        self._disconnect()
+
     @property
     def connected(self) -> bool:
         return self.board is not None
@@ -261,7 +364,7 @@ class HexapodSerialEnv(gym.Env):
             logger.warning("board query failed (%s); retrying once", exc)
             return query()
 
-    # -- joints ------------------------------------------------------------------------------
+    # -- readings ----------------------------------------------------------------------------
     def _stance(self) -> np.ndarray:
         """Neutral stance: alphas centred, feet down (``Hexapod-v0``'s reset without jitter)."""
         alpha_mid = self.calibration.joint_range["alpha"][1]
@@ -275,6 +378,66 @@ class HexapodSerialEnv(gym.Env):
         params = self.params.copy()  # no read-back (or servos off): dead-reckon the servos
         params[P_CONTROL_PERIOD] = max(elapsed, 1e-9)
         return servo_step(self.joints, targets, np.zeros(SERVO_NOISE_SIZE), params)
+
+    def _read_odometry(self, info: dict[str, Any]) -> tuple[int, int]:
+        """The mouse's counts since the last read; beyond one step's physical bound, a fault."""
+        if self.odometry is None:
+            return 0, 0
+        forward, lateral = self.odometry.read()
+        if max(abs(forward), abs(lateral)) <= self.max_step_counts:
+            return int(forward), int(lateral)
+        self.odometry_faults += 1
+        info["odometry_fault"] = True
+        if self.odometry_faults == 1 or self.odometry_faults % 100 == 0:
+            logger.warning(
+                "odometry read (%d, %d) counts in one step, more than the robot can move (%.0f: twice a full "
+                "stance stroke at counts_per_mm=%.2f): a corrupted reading, taken as 0 (%d so far). If your "
+                "mouse has more than 200 counts per inch, pass params={'counts_per_mm': CPI / 25.4}",
+                forward, lateral, self.max_step_counts, self.params[P_COUNTS_PER_MM], self.odometry_faults)
+        self.odometry.discard()  # resynchronise (board counters: fresh baselines)
+        return 0, 0
+
+    def _watch_mouse(self, joints_before: np.ndarray, counts: tuple[int, int]) -> None:
+        if self.odometry is not None and self._silent_mouse.update(joints_before, self.joints, counts):
+            warnings.warn(
+                f"the servos moved for {self._silent_mouse.limit} steps in a row while the odometry read exactly "
+                f"zero, so every reward was 0: {self._mouse_hint()}", RuntimeWarning, stacklevel=3)
+
+    def _mouse_hint(self) -> str:
+        spec = self.mouse_spec
+        if spec == "board":
+            return (f"mouse='board' reads counters on channels {self.counter_channels} (counter_channels), a "
+                    "convention of this package's emulator that a stock Maestro does not follow; give the "
+                    "robot's mouse instead: mouse='evdev:/dev/input/eventN' (a USB mouse; "
+                    "sb3_traces.hardware.odometry.find_mice() lists them) or a PS/2 stream's port")
+        if isinstance(spec, str) and spec.startswith("evdev:"):
+            return (f"is mouse={spec!r} the mouse dragged behind the robot "
+                    "(sb3_traces.hardware.odometry.find_mice() lists them), and does it touch the floor?")
+        if isinstance(spec, str):
+            return (f"mouse={spec!r} carries no PS/2 packets: check the port, the adapter and "
+                    f"mouse_baudrate={self.mouse_baudrate}")
+        return f"the odometry object given as mouse= ({type(spec).__name__}) reads (0, 0) every step"
+
+    def _board_errors(self, flags: maestro.MaestroError, info: dict[str, Any] | None = None, *,
+                      at_reset: bool = False) -> bool:
+        """Account for one check of the board's errors; True when the episode must end now."""
+        if flags:
+            self.board_faults += 1
+            logger.warning("board reports %s", maestro.describe(flags))
+        verdict = self._error_streak.update(flags, at_reset=at_reset)
+        if verdict == ErrorStreak.STOP:
+            streak = self._error_streak
+            raise PersistentBoardError(
+                f"the board on {self.port_url} reported errors on {streak.length} checks in a row, and they came "
+                f"back after a reset: {maestro.describe(maestro.MaestroError(streak.flags))}. Likely cause: "
+                f"{maestro.likely_causes(maestro.MaestroError(streak.flags))}. Stopped, servos sent home")
+        if verdict == ErrorStreak.END_EPISODE:
+            logger.error("board errors on %d checks in a row (%s): ending the episode; they must clear by the "
+                         "next reset", self._error_streak.limit, maestro.describe(maestro.MaestroError(flags)))
+            if info is not None:
+                info["board_errors_persist"] = True
+            return True
+        return bool(flags & maestro.MaestroError.SERIAL_TIMEOUT)  # the watchdog sent the servos home
 
     def _observation(self):
         if self.continuous_observation:
@@ -294,17 +457,24 @@ class HexapodSerialEnv(gym.Env):
                     self.reconnects += 1
                 self._move_to_stance()
                 break
+            except PersistentBoardError:
+                self.emergency_stop()
+                raise
             except HardwareError as exc:
+                probed = bool(self._ports)  # the port opened, so something was sent and went unanswered
                 self._disconnect()
                 if time.monotonic() >= deadline:
                     raise LinkLostError(
                         f"no board on {self.port_url} after {self.reconnect_timeout:.1f} s ({exc}); check the "
                         "cable and power, or raise reconnect_timeout") from exc
                 attempts += 1
+                pause = self.reconnect_interval
+                if probed and self.protocol == "maestro":  # let the board's watchdog fire meanwhile
+                    pause = max(pause, WATCHDOG_MARGIN * self.board_serial_timeout)
                 logger.log(logging.WARNING if attempts == 1 else logging.DEBUG,
                            "link to %s down (%s); retrying every %.2f s for up to %.1f s", self.port_url, exc,
-                           self.reconnect_interval, max(deadline - time.monotonic(), 0.0))
-                time.sleep(min(self.reconnect_interval, max(deadline - time.monotonic(), 0.0)))
+                           pause, max(deadline - time.monotonic(), 0.0))
+                time.sleep(min(pause, max(deadline - time.monotonic(), 0.0)))
             except BaseException:
                 self.emergency_stop()
                 raise
@@ -315,6 +485,7 @@ class HexapodSerialEnv(gym.Env):
         stance = self._stance()
         start = self.joints
         if self.board.supports_readback:
+            self._retry(self.board.errors)  # flags from before the reset (a watchdog between episodes)
             pulses = self._retry(self.board.read_pulses)
             if np.all(pulses > 0):  # servos powered: ramp from where they are
                 start = self.calibration.joints(pulses)
@@ -326,8 +497,8 @@ class HexapodSerialEnv(gym.Env):
         while np.max(np.abs(self.joints - stance)) > SETTLED_JOINT_ERROR and time.monotonic() < settle_by:
             time.sleep(0.005)  # the servos are still on their way (read-back boards only)
             self.joints = self._read_joints(stance, self.settle_timeout)
-        if self.board.supports_readback:
-            self._retry(self.board.errors)  # start the episode with a clean error register
+        if self.board.supports_readback:  # what the reset's own commands caused; clears the register
+            self._board_errors(self._retry(self.board.errors), at_reset=True)
         if self.odometry is not None:
             self.odometry.discard()
         self._tick = time.monotonic()
@@ -340,8 +511,9 @@ class HexapodSerialEnv(gym.Env):
         action = int(action)
         targets = reflex_targets(self.joints, action, self.params)
         pulses = self.calibration.pulses(targets)
-        info: dict[str, Any] = {"link_lost": False, "overrun": False, "board_errors": 0}
-        truncated = False
+        info: dict[str, Any] = {"link_lost": False, "overrun": False, "board_errors": 0,
+                                "board_errors_persist": False, "odometry_fault": False}
+        joints_before = self.joints
         try:
             sent = time.monotonic()
             self.board.set_pulses(pulses)
@@ -358,25 +530,25 @@ class HexapodSerialEnv(gym.Env):
             self._tick = tick
             flags = self._retry(self.board.errors)
             info["board_errors"] = int(flags)
-            if flags:
-                self.board_faults += 1
-                logger.warning("board reports %s", flags)
-                if flags & maestro.COMMAND_LOST_ERRORS:
-                    self.board.set_pulses(pulses)  # the board ignored a command: say it again
-                if flags & maestro.MaestroError.SERIAL_TIMEOUT:
-                    truncated = True  # the watchdog sent the servos home: this episode's pose is gone
+            if flags & maestro.COMMAND_LOST_ERRORS:
+                self.board.set_pulses(pulses)  # the board ignored a command: say it again
+            truncated = self._board_errors(flags, info)
             self.joints = self._read_joints(targets, time.monotonic() - sent)
-            forward, lateral = self.odometry.read() if self.odometry is not None else (0, 0)
+            forward, lateral = self._read_odometry(info)
+        except PersistentBoardError:
+            self.emergency_stop()
+            raise
         except HardwareError as exc:
-            logger.warning("link to %s lost mid-episode (%s): truncating; reset() reconnects", self.port_url, exc)
-            self._disconnect()
+            self._link_lost(exc)
             info["link_lost"] = True
             return self._observation(), 0.0, False, True, info
         except BaseException:
             self.emergency_stop()
             raise
+        if not info["odometry_fault"]:
+            self._watch_mouse(joints_before, (forward, lateral))
         self.triggers = action_triggers(action)
-        info.update(forward_mickeys=int(forward), lateral_mickeys=int(lateral))
+        info.update(forward_mickeys=forward, lateral_mickeys=lateral)
         reward = hexapod_reward(forward, lateral, self.reward_scale, self.lateral_penalty)
         return self._observation(), float(reward), False, truncated, info
 
@@ -400,3 +572,11 @@ class HexapodSerialEnv(gym.Env):
             self._log_file.close()
             self._log_file = None
         super().close()
+
+    def __del__(self) -> None:
+        """Garbage collected while open (say, dropped after an exception): e-stop and close."""
+        try:
+            if getattr(self, "board", None) is not None or getattr(self, "_log_file", None) is not None:
+                self.close()
+        except Exception:  # during interpreter shutdown anything may already be gone
+            pass

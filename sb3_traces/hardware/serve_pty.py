@@ -2,30 +2,68 @@
 
 ::
 
-    python -m sb3_traces.hardware.serve_pty --link /tmp/hexapod-board --mouse-link /tmp/hexapod-mouse
+    python -m sb3_traces.hardware.serve_pty --link /tmp/hexapod --mouse-link /tmp/hexapod-mouse
 
-prints ``board /dev/pts/N``, ``mouse /dev/pts/M`` and ``ready``, then serves until killed. Point
-``HexapodSerial-v0`` at the board tty (``port=``) and, for the PS/2 stream, the mouse tty
-(``mouse=``). ``--link`` makes a symlink that survives restarts: kill the server ("unplug") and
-start it again with the same link, and the env's reconnect finds the new tty behind the same path.
-The board side never blocks: like a real board's transmitter, bytes nobody reads are dropped.
+prints the board and mouse ttys, then the exact arguments for ``HexapodSerial-v0`` (as Python and
+as rl-zoo3's ``--env-kwargs``), then ``ready``, and serves until killed. ``--link`` makes a
+symlink that survives restarts: kill the server ("unplug") and start it again with the same link,
+and the env's reconnect finds the new tty behind the same path. The board side never blocks: like
+a real board's transmitter, bytes nobody reads are dropped.
+
+Fast mode: ``--time-scale 10`` runs the robot ten times faster than the wall clock, so the env's
+``control_period``, ``reset_duration`` and ``settle_timeout`` shrink by the same factor (the
+printed arguments do this): a 0.36 s robot step then takes 36 ms, and learning runs ten times
+faster than on the robot, with the same bytes on the line.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import inspect
 import os
 import select
 import signal
 import sys
+import time
 import tty
-from typing import Iterator, Sequence
+from typing import Any, Iterator, Sequence
 
 from sb3_traces.hardware.calibration import Calibration
 from sb3_traces.hardware.emulator import HexapodEmulator, warm_up
+from sb3_traces.hardware.serial_env import HexapodSerialEnv
 
 POLL_S = 0.005  # the mouse stream is refreshed at least this often
+#: The env's defaults that fast mode scales with the emulator's time.
+SCALED_DEFAULTS = {name: inspect.signature(HexapodSerialEnv).parameters[name].default
+                   for name in ("control_period", "reset_duration", "settle_timeout")}
+
+
+def env_kwargs(emulator: HexapodEmulator, board: str, mouse: str, calibration: str | None = None) -> dict[str, Any]:
+    """The ``HexapodSerial-v0`` arguments that match ``emulator`` served on ``board`` and ``mouse``."""
+    scale = emulator.time_scale
+    kwargs: dict[str, Any] = {"port": board, "mouse": mouse}
+    if calibration:
+        kwargs["calibration"] = calibration
+    if emulator.crc:
+        kwargs["crc"] = True
+    if emulator._awaiting_baud:
+        kwargs["detect_baud"] = True
+    if scale != 1.0:
+        kwargs.update({name: round(value / scale, 6) for name, value in SCALED_DEFAULTS.items()})
+    kwargs["board_serial_timeout"] = round(emulator.serial_timeout / scale, 6)  # the env counts real seconds
+    return kwargs
+
+
+def _announce(kwargs: dict[str, Any], board_path: str, mouse_path: str, started: float) -> None:
+    python = ", ".join(f"{key}={value!r}" for key, value in kwargs.items())
+    zoo = " ".join(f"{key}:\"{value!r}\"" if isinstance(value, str) else f"{key}:{value!r}"
+                   for key, value in kwargs.items())
+    print(f"board {board_path}\nmouse {mouse_path}\n"
+          f"python: gymnasium.make(\"sb3_traces:HexapodSerial-v0\", {python})\n"
+          f"rl-zoo3: --env HexapodSerial-v0 --env-kwargs {zoo}\n"
+          f"env_kwargs {kwargs!r}\n"
+          f"started in {time.monotonic() - started:.1f} s\nready", flush=True)
 
 
 @contextlib.contextmanager
@@ -57,11 +95,13 @@ def _send(fd: int, data: bytes) -> None:
             pass
 
 
-def serve(emulator: HexapodEmulator, board_link: str | None = None, mouse_link: str | None = None) -> None:
+def serve(emulator: HexapodEmulator, board_link: str | None = None, mouse_link: str | None = None,
+          calibration: str | None = None, started: float | None = None) -> None:
     """Serve ``emulator`` until SIGTERM/SIGINT (module docstring)."""
     warm_up()  # before the tty appears: a client may connect at once
     with _pty(board_link) as (board, board_path), _pty(mouse_link) as (mouse, mouse_path):
-        print(f"board {board_path}\nmouse {mouse_path}\nready", flush=True)
+        kwargs = env_kwargs(emulator, board_link or board_path, mouse_link or mouse_path, calibration)
+        _announce(kwargs, board_path, mouse_path, time.monotonic() if started is None else started)
         while True:
             readable, _, _ = select.select([board], [], [], POLL_S)
             reply = b""
@@ -71,35 +111,46 @@ def serve(emulator: HexapodEmulator, board_link: str | None = None, mouse_link: 
                 except BlockingIOError:
                     pass
             _send(mouse, emulator.mouse_bytes())  # motion first, so a reply finds it already sent
-            _send(board, reply)
+            _send(board, emulator.late_output() + reply)  # late replies are the older bytes
 
 
 def _stop(signum: int, frame) -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second signal must not interrupt the clean-up
     raise SystemExit(0)
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    started = time.monotonic()
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0],
+                                     epilog="It prints the HexapodSerial-v0 arguments to use, then 'ready'.")
     parser.add_argument("--link", help="symlink to the board tty (stable across restarts)")
     parser.add_argument("--mouse-link", help="symlink to the PS/2 mouse tty")
     parser.add_argument("--calibration", help="calibration JSON (default: Calibration.default())")
     parser.add_argument("--crc", action="store_true", help="require CRC-7 on every command")
     parser.add_argument("--device-number", type=int, default=12, help="Pololu-protocol device number")
     parser.add_argument("--detect-baud", action="store_true", help='serial mode "UART, detect baud rate"')
-    parser.add_argument("--serial-timeout", type=float, default=0.0, help="board watchdog, emulated s (0: off)")
+    parser.add_argument("--serial-timeout", type=float, default=0.0,
+                        help="the board's watchdog, emulated seconds without a valid command (0: off)")
     parser.add_argument("--home", choices=("off", "neutral"), default="off", help="channels' home setting")
-    parser.add_argument("--seed", type=int, default=None)
-    parser.add_argument("--noise-scale", type=float, default=1.0)
-    parser.add_argument("--time-scale", type=float, default=1.0, help="emulated seconds per real second")
+    parser.add_argument("--no-counters", action="store_true",
+                        help="a stock board: no mouse counters on channels 22 and 23 (only the PS/2 mouse tty)")
+    parser.add_argument("--seed", type=int, default=None,
+                        help="seed of the emulated robot's noise (default: fresh entropy, a new robot every run)")
+    parser.add_argument("--noise-scale", type=float, default=1.0,
+                        help="multiplies the simulator's servo, slip and mouse noise (0: a deterministic robot)")
+    parser.add_argument("--time-scale", type=float, default=1.0,
+                        help="emulated seconds per real second (fast mode: 10 runs the robot ten times faster; "
+                             "the printed env arguments shrink control_period to match)")
     args = parser.parse_args(argv)
     calibration = Calibration.load(args.calibration) if args.calibration else None
     emulator = HexapodEmulator(calibration, crc=args.crc, device_number=args.device_number,
                                detect_baud=args.detect_baud,
                                serial_timeout=args.serial_timeout, home=args.home, seed=args.seed,
-                               noise_scale=args.noise_scale, time_scale=args.time_scale)
+                               noise_scale=args.noise_scale, time_scale=args.time_scale,
+                               counter_channels=None if args.no_counters else (22, 23))
     signal.signal(signal.SIGTERM, _stop)
     try:
-        serve(emulator, args.link, args.mouse_link)
+        serve(emulator, args.link, args.mouse_link, args.calibration, started)
     except (KeyboardInterrupt, SystemExit):
         pass
     sys.stdout.flush()

@@ -9,7 +9,11 @@ How pyserial behaves, and what the driver does about it:
 - A vanished device raises ``serial.SerialException`` (a subclass of ``OSError`` is also possible
   from the OS): both become :class:`~sb3_traces.hardware.errors.LinkLostError`.
 - Bytes left over from an earlier, timed-out query would be misread as this query's reply: the
-  input buffer is drained (and counted in ``stale_bytes``) before every query.
+  input buffer is drained (and counted in ``stale_bytes``) before every query, and after a
+  timeout whatever arrives within one more ``reply_timeout`` is discarded too (``late_bytes``): a
+  reply that comes just too late would otherwise be taken by the next query as its own.
+- Bytes that arrive in time can still be wrong (noise in front of a reply): a Get Position reply
+  outside the calibrated pulse range (``position_limits``) is garbage, not a position.
 """
 
 from __future__ import annotations
@@ -67,6 +71,10 @@ class ServoBoard:
         self.channels = [int(c) for c in channels]
         self.reply_timeout = reply_timeout
         self.stale_bytes = 0
+        self.late_bytes = 0
+
+    #: Appended to a timeout's message: why this kind of board may say nothing at all.
+    silent_causes = ""
 
     def _write(self, data: bytes) -> None:
         try:
@@ -84,7 +92,23 @@ class ServoBoard:
         except (serial.SerialException, OSError) as exc:
             raise LinkLostError(f"serial link lost: {exc}") from exc
         self._write(command)
-        return read_exact(self.port, reply_size, self.reply_timeout)
+        try:
+            return read_exact(self.port, reply_size, self.reply_timeout)
+        except ResponseTimeoutError as exc:
+            self._discard_late_reply()
+            raise ResponseTimeoutError(f"{exc}{'; ' + self.silent_causes if self.silent_causes else ''}") from None
+
+    def _discard_late_reply(self) -> None:
+        """Discard what arrives within one ``reply_timeout`` after a timeout (module docstring)."""
+        deadline = time.monotonic() + self.reply_timeout
+        try:
+            while time.monotonic() < deadline:
+                late = self.port.read(max(1, self.port.in_waiting))  # waits at most the port's timeout
+                if late:
+                    self.late_bytes += len(late)
+                    logger.warning("discarded %d byte(s) arriving after a reply timeout: %s", len(late), late.hex(" "))
+        except (serial.SerialException, OSError) as exc:
+            raise LinkLostError(f"serial link lost: {exc}") from exc
 
     def set_pulses(self, quarter_us: Sequence[int]) -> None:
         """Command every servo (calibration order) to a pulse in quarter-us; 0 means off."""
@@ -116,18 +140,28 @@ class MaestroBoard(ServoBoard):
     :param crc: append CRC-7 to every command; must match the board's "Enable CRC" setting
     :param device_number: ``None`` for the compact protocol, else the board's device number
         (0..127) for the Pololu protocol (several boards on one line)
+    :param position_limits: per servo ``(min, max)`` quarter-us (the calibration's limits): a Get
+        Position reply for a servo outside them (and not 0, "off") raises
+        :class:`~sb3_traces.hardware.errors.GarbageReplyError`. The board's home pulses (its "On
+        startup or error" settings) must then lie inside them too, or be Off
     :param detect_baud: start with a Pololu-protocol Get Errors (``AA``, device number, ``21``):
         its 0xAA is the baud-rate indication the serial mode "UART, detect baud rate" needs, and
         in every other mode it is an ordinary command (addressed to ``device_number``, or 12)
     """
 
     supports_readback = True
+    silent_causes = maestro.SILENT_BOARD_CAUSES
 
     def __init__(self, port: Any, channels: Sequence[int], *, crc: bool = False,
-                 device_number: int | None = None, detect_baud: bool = False, reply_timeout: float = 0.1):
+                 device_number: int | None = None, detect_baud: bool = False, reply_timeout: float = 0.1,
+                 position_limits: Sequence[tuple[int, int]] | None = None):
         super().__init__(port, channels, reply_timeout=reply_timeout)
         self.crc = crc
         self.device_number = device_number
+        if position_limits is not None and len(position_limits) != len(self.channels):
+            raise ValueError(f"position_limits needs one (min, max) per servo ({len(self.channels)}), "
+                             f"got {len(position_limits)}")
+        self.position_limits = None if position_limits is None else [(int(lo), int(hi)) for lo, hi in position_limits]
         if detect_baud:
             number = maestro.DEFAULT_DEVICE_NUMBER if device_number is None else device_number
             self._query(maestro.frame(maestro.get_errors(), crc=crc, device_number=number), maestro.REPLY_LENGTH)
@@ -147,7 +181,14 @@ class MaestroBoard(ServoBoard):
             raise GarbageReplyError(str(exc)) from exc
 
     def read_pulses(self) -> np.ndarray:
-        return np.array([self.get_position(c) for c in self.channels], dtype=np.int64)
+        pulses = np.array([self.get_position(c) for c in self.channels], dtype=np.int64)
+        for channel, pulse, (low, high) in zip(self.channels, pulses, self.position_limits or ()):
+            if pulse != 0 and not low <= pulse <= high:
+                raise GarbageReplyError(
+                    f"Get Position of channel {channel} answered {pulse} quarter-us, outside its calibrated "
+                    f"{low}..{high}: garbage on the line, or the board's home pulse for it lies outside the "
+                    "calibration (set it inside, or Off)")
+        return pulses
 
     def errors(self) -> maestro.MaestroError:
         reply = self._query(self._frame(maestro.get_errors()), maestro.REPLY_LENGTH)

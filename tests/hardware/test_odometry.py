@@ -42,8 +42,9 @@ def test_resync_after_a_lost_byte_and_overflow_dropped():
     stream = ps2.encode_packet(4, 4)[1:] + ps2.encode_packet(7, -2)  # starts mid-packet
     assert decoder.feed(stream) == (7, -2)
     assert decoder.resyncs == 2
-    assert decoder.feed(bytes([0x08 | ps2.X_OVERFLOW, 0x10, 0x10])) == (0, 0)
-    assert decoder.overflows == 1
+    legacy = ps2.PacketDecoder(strict=False)  # bit 3 marks a packet start; an overflow packet is dropped whole
+    assert legacy.feed(bytes([0x08 | ps2.X_OVERFLOW, 0x10, 0x10])) == (0, 0)
+    assert legacy.overflows == 1
 
 
 class FakePort:

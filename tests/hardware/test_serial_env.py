@@ -15,7 +15,8 @@ from sb3_traces.hardware.urlhandler.protocol_hexapod import plug, unplug
 
 CAL = Calibration.default()
 FAST = dict(control_period=0.005, reset_duration=0.0, reset_steps=2, reconnect_timeout=5.0,
-            reconnect_interval=0.02, reply_timeout=0.05, read_timeout=0.01)
+            reconnect_interval=0.02, reply_timeout=0.05, read_timeout=0.01,
+            board_serial_timeout=0.0, mouse="board")
 
 
 @pytest.fixture
@@ -64,7 +65,7 @@ def test_reset_reaches_the_neutral_stance(make_env):
 def test_reward_counts_every_mouse_count_of_the_ps2_stream(make_env, bench):
     env, emu, name = make_env(mouse=None)
     env.close()
-    env = gym.make("HexapodSerial-v0", port=f"hexapod://{name}", mouse=f"hexapod://{name}/mouse", **FAST)
+    env = gym.make("HexapodSerial-v0", port=f"hexapod://{name}", **{**FAST, "mouse": f"hexapod://{name}/mouse"})
     try:
         env.reset(seed=0)
         start = list(emu.counters)
@@ -239,13 +240,13 @@ def test_bad_arguments_name_the_fix(bench):
     with pytest.raises(ValueError, match="protocol must be"):
         gym.make("HexapodSerial-v0", port=url, protocol="dynamixel")
     with pytest.raises(ValueError, match="needs protocol='maestro'"):
-        gym.make("HexapodSerial-v0", port=url, protocol="mini_ssc")
+        gym.make("HexapodSerial-v0", port=url, protocol="mini_ssc", mouse="board")
     with pytest.raises(ValueError, match="every wait is bounded"):
-        gym.make("HexapodSerial-v0", port=url, read_timeout=0)
+        gym.make("HexapodSerial-v0", port=url, read_timeout=0, mouse=None)
     with pytest.raises(TypeError, match="mouse must be"):
         gym.make("HexapodSerial-v0", port=url, mouse=42)
     with pytest.raises(ValueError, match="forward must be"):
-        gym.make("HexapodSerial-v0", port=url, mouse_forward="z")
+        gym.make("HexapodSerial-v0", port=url, mouse_forward="z", mouse=None)
     env = gym.make("HexapodSerial-v0", port=url, **FAST)
     env.reset(seed=0)
     with pytest.raises(ValueError, match="0, 1, 2 or 3"):

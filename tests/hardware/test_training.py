@@ -16,7 +16,8 @@ from sb3_traces import CTrace
 from sb3_traces.hardware.urlhandler.protocol_hexapod import plug, unplug
 
 FAST = dict(control_period=0.002, reset_duration=0.0, reset_steps=2, reconnect_timeout=5.0,
-            reconnect_interval=0.02, reply_timeout=0.05, read_timeout=0.01)
+            reconnect_interval=0.02, reply_timeout=0.05, read_timeout=0.01,
+            board_serial_timeout=0.0, mouse="board")
 
 
 class PullCable(BaseCallback):
@@ -114,7 +115,7 @@ def test_ctrace_learns_over_a_real_pty(pty_server):
     directory, start = pty_server
     server = start()
     assert os.path.realpath(directory / "board").startswith("/dev/pts/")
-    env = gym.make("HexapodSerial-v0", port=str(directory / "board"), mouse=str(directory / "mouse"), **FAST)
+    env = gym.make("HexapodSerial-v0", port=str(directory / "board"), **{**FAST, "mouse": str(directory / "mouse")})
     try:
         tally = RewardTally()
         model = CTrace(env, seed=0).learn(150, callback=tally)
@@ -133,8 +134,8 @@ def test_ctrace_learns_over_a_real_pty(pty_server):
 def test_killing_the_pty_server_truncates_and_a_restart_reconnects(pty_server):
     directory, start = pty_server
     first = start()
-    env = gym.make("HexapodSerial-v0", port=str(directory / "board"), mouse=str(directory / "mouse"),
-                   **{**FAST, "reconnect_timeout": START_TIMEOUT_S})
+    env = gym.make("HexapodSerial-v0", port=str(directory / "board"),
+                   **{**FAST, "mouse": str(directory / "mouse"), "reconnect_timeout": START_TIMEOUT_S})
     try:
         env.reset(seed=0)
         env.step(1)

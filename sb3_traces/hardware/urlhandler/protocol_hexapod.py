@@ -77,7 +77,10 @@ class Serial(SerialBase):
         with _registry_lock:
             socket = _plugged.get(parts.netloc)
         if socket is None:
-            raise SerialException(f"could not open port {self._port}: no emulator plugged in as {parts.netloc!r}")
+            raise SerialException(
+                f"could not open port {self._port}: no emulator plugged in as {parts.netloc!r} in this process; "
+                f"plug one in first (sb3_traces.hardware.plug({parts.netloc!r}, HexapodEmulator())), or serve one "
+                "on a pseudo-terminal (sb3-traces emulator --link /tmp/hexapod) and use that path as the port")
         self._socket, self._mouse, self._rx = socket, parts.path == "/mouse", bytearray()
         self.is_open = True
 
@@ -100,6 +103,8 @@ class Serial(SerialBase):
     def _pull(self, socket: _Socket) -> None:
         if self._mouse:
             self._rx += socket.emulator.mouse_bytes()
+        else:
+            self._rx += socket.emulator.late_output()  # replies the emulator was told to delay
 
     @property
     def in_waiting(self) -> int:
@@ -116,7 +121,7 @@ class Serial(SerialBase):
             remaining = None if deadline is None else deadline - time.monotonic()
             if remaining is not None and remaining <= 0:
                 break
-            with socket.changed:  # woken by unplug; the mouse is polled every 5 ms
+            with socket.changed:  # woken by unplug; the mouse and late replies are polled every 5 ms
                 socket.changed.wait(0.005 if remaining is None else min(remaining, 0.005))
             self._live()
         data, self._rx = bytes(self._rx[:size]), self._rx[size:]
