@@ -1,13 +1,15 @@
-"""Fixtures: an emulator plugged in as ``hexapod://<unique name>``, and a hand-driven clock."""
+"""Fixtures: an emulator plugged in as ``hexapod://<unique name>``, an env on one, a hand-driven clock."""
 
 import itertools
 
+import gymnasium as gym
 import pytest
 import serial
 
 import sb3_traces.hardware  # noqa: F401  (adds the hexapod:// URL handler)
 from sb3_traces.hardware.emulator import HexapodEmulator
 from sb3_traces.hardware.urlhandler.protocol_hexapod import plug, unplug
+from tests.hardware.emulated import FAST
 
 _names = itertools.count()
 
@@ -54,3 +56,20 @@ def open_port():
     yield make
     for port in ports:
         port.close()
+
+
+@pytest.fixture
+def make_env(bench):
+    """Factory: ``make_env(emulator_kwargs, **env_kwargs) -> (env, emulator, name)`` (FAST settings,
+    an emulated robot 36 times faster than real time); every env closed afterwards."""
+    envs = []
+
+    def make(emulator_kwargs=None, **kwargs):
+        url, emu = bench(**{"seed": 0, "time_scale": 36.0, **(emulator_kwargs or {})})
+        env = gym.make("HexapodSerial-v0", port=url, **{**FAST, **kwargs})
+        envs.append(env)
+        return env, emu, url.split("//")[1]
+
+    yield make
+    for env in envs:
+        env.close()

@@ -8,30 +8,11 @@ import pytest
 
 import sb3_traces  # noqa: F401  (registers the envs)
 from sb3_traces.envs.hexapod.env import HexapodEnv
-from sb3_traces.hardware.calibration import Calibration
 from sb3_traces.hardware.errors import LinkLostError
 from sb3_traces.hardware.maestro import MaestroError
 from sb3_traces.hardware.urlhandler.protocol_hexapod import plug, unplug
 
-CAL = Calibration.default()
-FAST = dict(control_period=0.005, reset_duration=0.0, reset_steps=2, reconnect_timeout=5.0,
-            reconnect_interval=0.02, reply_timeout=0.05, read_timeout=0.01,
-            board_serial_timeout=0.0, mouse="board")
-
-
-@pytest.fixture
-def make_env(bench):
-    envs = []
-
-    def make(emulator_kwargs=None, **kwargs):
-        url, emu = bench(**{"seed": 0, "time_scale": 36.0, **(emulator_kwargs or {})})
-        env = gym.make("HexapodSerial-v0", port=url, **{**FAST, **kwargs})
-        envs.append(env)
-        return env, emu, url.split("//")[1]
-
-    yield make
-    for env in envs:
-        env.close()
+from tests.hardware.emulated import CAL, FAST
 
 
 def test_registered_nondeterministic_with_the_simulators_spaces():
