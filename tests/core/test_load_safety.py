@@ -1,0 +1,72 @@
+"""Loading a model checks its algorithm from the archive's plain JSON before anything is unpickled."""
+
+import base64
+import io
+import json
+import zipfile
+
+import cloudpickle
+import pytest
+
+from sb3_traces import CTrace, QLearning
+from tests.core.tiny_envs import TwoStepMDP
+
+
+class _Payload:
+    """Unpickling it creates a file: what a hostile model file could do with any code."""
+
+    def __init__(self, marker):
+        self.marker = str(marker)
+
+    def __reduce__(self):
+        return open, (self.marker, "w")
+
+
+def _with_payload(source, target, marker):
+    """Copy the model archive ``source`` to ``target`` with a pickled ``_Payload`` in its data."""
+    with zipfile.ZipFile(source) as archive:
+        entries = {name: archive.read(name) for name in archive.namelist()}
+    data = json.loads(entries["data"])
+    data["payload"] = {":type:": "<class '_Payload'>",
+                       ":serialized:": base64.b64encode(cloudpickle.dumps(_Payload(marker))).decode()}
+    entries["data"] = json.dumps(data).encode()
+    with zipfile.ZipFile(target, "w") as archive:
+        for name, content in entries.items():
+            archive.writestr(name, content)
+
+
+@pytest.fixture
+def hostile_ctrace_file(tmp_path):
+    CTrace(TwoStepMDP(), seed=0, exploration="boltzmann", temperature=1.0).save(tmp_path / "plain")
+    marker = tmp_path / "code-ran"
+    _with_payload(tmp_path / "plain.zip", tmp_path / "hostile.zip", marker)
+    return tmp_path / "hostile.zip", marker
+
+
+def test_a_file_of_another_algorithm_is_refused_before_anything_is_unpickled(hostile_ctrace_file):
+    path, marker = hostile_ctrace_file
+    with pytest.raises(ValueError, match=r"saved by CTrace, not by QLearning: load it with CTrace.load"):
+        QLearning.load(path)
+    assert not marker.exists()
+    with pytest.raises(ValueError, match="saved by CTrace, not by QLearning"):
+        QLearning.load(str(path)[: -len(".zip")])  # the suffix is optional, as in SB3
+    with pytest.raises(ValueError, match="saved by CTrace, not by QLearning"):
+        QLearning.load(io.BytesIO(path.read_bytes()))  # and a file object works too
+    assert not marker.exists()
+
+
+def test_its_own_class_loads_it_and_a_model_file_is_code(hostile_ctrace_file):
+    path, marker = hostile_ctrace_file
+    model = CTrace.load(path, env=TwoStepMDP())
+    assert model.q_table.shape == (2, 2)
+    assert marker.exists()  # why the docstring says: load only files you trust
+
+
+def test_a_file_that_is_not_a_model_says_so(tmp_path):
+    (tmp_path / "notes.zip").write_text("not a zip archive")
+    with pytest.raises(ValueError, match="not a saved model"):
+        CTrace.load(tmp_path / "notes.zip")
+    with zipfile.ZipFile(tmp_path / "odd.zip", "w") as archive:
+        archive.writestr("data", "{not json")
+    with pytest.raises(ValueError, match="not JSON"):
+        CTrace.load(tmp_path / "odd.zip")
