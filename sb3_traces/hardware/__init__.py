@@ -1,24 +1,33 @@
 """The hexapod on real hardware: servo-board protocols, calibration, mouse odometry, the serial
-env ``HexapodSerial-v0`` and a device emulator (EXPERIMENTS.md, domain 3; GitHub issue 6).
+env ``HexapodSerial-v0`` and a device emulator (docs/experiments.md, the hexapod domain).
 
 Importing this package registers ``HexapodSerial-v0`` (``nondeterministic=True``: a real robot
 never repeats itself; the same 1000-step TimeLimit as ``Hexapod-v0``) and adds the
-``hexapod://`` pyserial URL handler. On a robot::
+``hexapod://`` pyserial URL handler. On a robot (a Pololu Maestro on USB, a USB mouse dragged
+behind it, the board's Serial timeout set to 1 s)::
 
     from sb3_traces import CTrace
     from sb3_traces.hardware import Calibration
     Calibration.default().save("hexapod.json")   # then measure and edit each servo's limits
-    env = gymnasium.make("HexapodSerial-v0", port="/dev/ttyACM0", calibration="hexapod.json",
-                         mouse="evdev:/dev/input/event5", traffic_log="traffic.log")
-    CTrace(env).learn(5000)
+    with gymnasium.make("HexapodSerial-v0", port="/dev/ttyACM0", calibration="hexapod.json",
+                        mouse="evdev:/dev/input/event5", traffic_log="traffic.log") as env:
+        CTrace(env, gamma=0.9, temperature=2.0).learn(5000)
 
-Without one: ``python -m sb3_traces.hardware.serve_pty --link /tmp/hexapod`` (or
-``sb3-traces emulator --link /tmp/hexapod``) serves the emulated board on a pseudo-terminal, and
-``plug("bench", HexapodEmulator())`` makes it ``port="hexapod://bench"`` in-process.
+``sb3_traces.hardware.odometry.find_mice()`` lists the mice evdev can read. Without a robot,
+``sb3-traces emulator --link /tmp/hexapod`` serves the emulated board on a pseudo-terminal and
+prints the env arguments to use; or, inside one Python process, plug an emulator in under a name
+and open it as ``hexapod://NAME``::
 
-Modules: :mod:`.maestro` and :mod:`.mini_ssc` (bytes), :mod:`.servo_board` (drivers),
-:mod:`.calibration`, :mod:`.ps2` and :mod:`.odometry` (the mouse), :mod:`.serial_env`,
-:mod:`.estop`, :mod:`.traffic_log`, :mod:`.emulator`, :mod:`.urlhandler`, :mod:`.serve_pty`.
+    from sb3_traces.hardware import HexapodEmulator, plug
+    plug("bench", HexapodEmulator(time_scale=10.0))   # a robot ten times faster than real time
+    env = gymnasium.make("HexapodSerial-v0", port="hexapod://bench", mouse="hexapod://bench/mouse",
+                         control_period=0.036, reset_duration=0.2, settle_timeout=0.3)
+
+A saved model is code (loading one unpickles it, as in SB3): drive a robot only with models you
+trust. Modules: :mod:`.maestro` and :mod:`.mini_ssc` (bytes), :mod:`.servo_board` (drivers),
+:mod:`.calibration`, :mod:`.ps2` and :mod:`.odometry` (the mouse), :mod:`.health` (plausibility
+of what they report), :mod:`.serial_env`, :mod:`.estop`, :mod:`.traffic_log`, :mod:`.emulator`,
+:mod:`.urlhandler`, :mod:`.serve_pty`.
 """
 
 import serial
@@ -40,8 +49,9 @@ register_env(
 from sb3_traces.hardware.calibration import Calibration, ServoCalibration  # noqa: E402
 from sb3_traces.hardware.emulator import HexapodEmulator  # noqa: E402
 from sb3_traces.hardware.errors import (  # noqa: E402
-    GarbageReplyError, HardwareError, LinkLostError, ResponseTimeoutError)
-from sb3_traces.hardware.odometry import BoardCounterMouse, EvdevMouse, PS2StreamMouse, mounted  # noqa: E402
+    GarbageReplyError, HardwareError, LinkLostError, PersistentBoardError, ResponseTimeoutError)
+from sb3_traces.hardware.odometry import (  # noqa: E402
+    BoardCounterMouse, EvdevMouse, PS2StreamMouse, find_mice, mounted)
 from sb3_traces.hardware.serial_env import HexapodSerialEnv  # noqa: E402
 from sb3_traces.hardware.servo_board import MaestroBoard, MiniSSCBoard  # noqa: E402
 from sb3_traces.hardware.urlhandler.protocol_hexapod import plug, unplug  # noqa: E402
@@ -49,5 +59,6 @@ from sb3_traces.hardware.urlhandler.protocol_hexapod import plug, unplug  # noqa
 __all__ = [
     "BoardCounterMouse", "Calibration", "EvdevMouse", "GarbageReplyError", "HardwareError",
     "HexapodEmulator", "HexapodSerialEnv", "LinkLostError", "MaestroBoard", "MiniSSCBoard",
-    "PS2StreamMouse", "ResponseTimeoutError", "ServoCalibration", "mounted", "plug", "unplug",
+    "PS2StreamMouse", "PersistentBoardError", "ResponseTimeoutError", "ServoCalibration", "find_mice",
+    "mounted", "plug", "unplug",
 ]

@@ -1,7 +1,7 @@
 """Servo calibration: the two tripods' (alpha, beta) joint targets -> 12 clamped servo pulses.
 
 The hexapod's legs are L1, R1 (front), L2, R2 (middle), L3, R3 (rear); tripod A is L1, R2, L3
-and tripod B is R1, L2, R3 (EXPERIMENTS.md, domain 3). Each leg has an alpha servo (horizontal
+and tripod B is R1, L2, R3 (docs/experiments.md, the hexapod domain). Each leg has an alpha servo (horizontal
 swing) and a beta servo (vertical lift). A calibration file lists, per servo, the board channel,
 its ``min_us`` / ``neutral_us`` / ``max_us`` pulse limits and its ``direction`` (+1 or -1; the
 left and right sides are mirror images, so one side's alpha servos usually run reversed).

@@ -25,7 +25,6 @@ import os
 import select
 import signal
 import sys
-import time
 import tty
 from typing import Any, Iterator, Sequence
 
@@ -55,15 +54,14 @@ def env_kwargs(emulator: HexapodEmulator, board: str, mouse: str, calibration: s
     return kwargs
 
 
-def _announce(kwargs: dict[str, Any], board_path: str, mouse_path: str, started: float) -> None:
+def _announce(kwargs: dict[str, Any], board_path: str, mouse_path: str) -> None:
     python = ", ".join(f"{key}={value!r}" for key, value in kwargs.items())
     zoo = " ".join(f"{key}:\"{value!r}\"" if isinstance(value, str) else f"{key}:{value!r}"
                    for key, value in kwargs.items())
     print(f"board {board_path}\nmouse {mouse_path}\n"
           f"python: gymnasium.make(\"sb3_traces:HexapodSerial-v0\", {python})\n"
           f"rl-zoo3: --env HexapodSerial-v0 --env-kwargs {zoo}\n"
-          f"env_kwargs {kwargs!r}\n"
-          f"started in {time.monotonic() - started:.1f} s\nready", flush=True)
+          f"env_kwargs {kwargs!r}\nready", flush=True)
 
 
 @contextlib.contextmanager
@@ -96,12 +94,12 @@ def _send(fd: int, data: bytes) -> None:
 
 
 def serve(emulator: HexapodEmulator, board_link: str | None = None, mouse_link: str | None = None,
-          calibration: str | None = None, started: float | None = None) -> None:
+          calibration: str | None = None) -> None:
     """Serve ``emulator`` until SIGTERM/SIGINT (module docstring)."""
     warm_up()  # before the tty appears: a client may connect at once
     with _pty(board_link) as (board, board_path), _pty(mouse_link) as (mouse, mouse_path):
         kwargs = env_kwargs(emulator, board_link or board_path, mouse_link or mouse_path, calibration)
-        _announce(kwargs, board_path, mouse_path, time.monotonic() if started is None else started)
+        _announce(kwargs, board_path, mouse_path)
         while True:
             readable, _, _ = select.select([board], [], [], POLL_S)
             reply = b""
@@ -120,7 +118,6 @@ def _stop(signum: int, frame) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    started = time.monotonic()
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                      epilog="It prints the HexapodSerial-v0 arguments to use, then 'ready'.")
     parser.add_argument("--link", help="symlink to the board tty (stable across restarts)")
@@ -150,7 +147,7 @@ def main(argv: Sequence[str] | None = None) -> None:
                                counter_channels=None if args.no_counters else (22, 23))
     signal.signal(signal.SIGTERM, _stop)
     try:
-        serve(emulator, args.link, args.mouse_link, args.calibration, started)
+        serve(emulator, args.link, args.mouse_link, args.calibration)
     except (KeyboardInterrupt, SystemExit):
         pass
     sys.stdout.flush()

@@ -321,3 +321,40 @@ def test_emulator_ignores_pololu_packets_for_another_device(bench, open_port):
     port.write(maestro.frame(maestro.get_errors(), device_number=12))
     assert port.read(2) == b"\x00\x00"  # no protocol error
     assert emu.targets[0] == 0  # nor did it obey another device's Set Target
+
+
+def test_the_emulator_help_explains_every_option(capsys):
+    from sb3_traces.hardware.serve_pty import main
+
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--seed SEED seed of the emulated robot's noise" in text
+    assert "--noise-scale NOISE_SCALE multiplies the simulator's servo, slip and mouse noise" in text
+    assert "arguments to use" in text
+
+
+def test_an_unplugged_hexapod_url_says_how_to_plug_one_in():
+    import serial
+
+    with pytest.raises(serial.SerialException, match=r"plug\('nobody', HexapodEmulator\(\)\)"):
+        serial.serial_for_url("hexapod://nobody", timeout=0.01)
+
+
+def test_the_packages_in_process_example_runs():
+    import sb3_traces.hardware
+    from sb3_traces.hardware import unplug
+
+    docstring = sb3_traces.hardware.__doc__
+    block = docstring[docstring.index("open it as ``hexapod://NAME``::"):].split("::", 1)[1]
+    code = "\n".join(line[4:] for line in block.split("\n\n")[1].splitlines())
+    namespace = {"gymnasium": gym}
+    exec(code, namespace)  # noqa: S102 (the documented example, verbatim)
+    env = namespace["env"]
+    try:
+        env.reset(seed=0)
+        rewards = [env.step(action)[1] for action in (1, 2) * 5]
+        assert any(rewards)
+    finally:
+        env.close()
+        unplug("bench")

@@ -1,5 +1,6 @@
 """C-Trace learns on HexapodSerial-v0: in-process emulator, a pulled cable mid-training, a real pty."""
 
+import ast
 import os
 import select
 import subprocess
@@ -72,10 +73,10 @@ def test_ctrace_keeps_training_through_a_pulled_cable(bench):
 START_TIMEOUT_S = 120.0  # importing torch and loading numba's cache; a cold cache compiles
 
 
-def _start_server(directory):
+def _start_server(directory, environment=None):
     command = [sys.executable, "-m", "sb3_traces.hardware.serve_pty", "--link", str(directory / "board"),
                "--mouse-link", str(directory / "mouse"), "--time-scale", "36", "--seed", "0"]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE)
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, env=environment)
     deadline = time.monotonic() + START_TIMEOUT_S
     output = b""
     while time.monotonic() < deadline:  # raw fd reads: a buffered readline would hide lines from select
@@ -86,6 +87,7 @@ def _start_server(directory):
                 break
             output += chunk
             if b"ready\n" in output:
+                process.printed = output.decode().splitlines()
                 return process
     lines = output.decode(errors="replace").splitlines()
     process.kill()
@@ -98,8 +100,8 @@ def pty_server(tmp_path):
     """Start ``python -m sb3_traces.hardware.serve_pty``; always killed at the end."""
     processes = []
 
-    def start():
-        processes.append(_start_server(tmp_path))
+    def start(environment=None):
+        processes.append(_start_server(tmp_path, environment))
         return processes[-1]
 
     yield tmp_path, start
@@ -110,15 +112,26 @@ def pty_server(tmp_path):
         process.stdout.close()
 
 
+def _printed_env_kwargs(server):
+    """The ``env_kwargs {...}`` line the server prints at start-up, as a dict."""
+    (line,) = [line for line in server.printed if line.startswith("env_kwargs ")]
+    return ast.literal_eval(line[len("env_kwargs "):])
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="pseudo-terminals as used here are Linux's")
-def test_ctrace_learns_over_a_real_pty(pty_server):
+def test_ctrace_learns_over_a_real_pty_with_the_arguments_the_emulator_prints(pty_server):
     directory, start = pty_server
     server = start()
     assert os.path.realpath(directory / "board").startswith("/dev/pts/")
-    env = gym.make("HexapodSerial-v0", port=str(directory / "board"), **{**FAST, "mouse": str(directory / "mouse")})
+    kwargs = _printed_env_kwargs(server)
+    assert kwargs == {"port": str(directory / "board"), "mouse": str(directory / "mouse"),
+                      "control_period": 0.01, "reset_duration": round(2.0 / 36, 6),
+                      "settle_timeout": round(3.0 / 36, 6), "board_serial_timeout": 0.0}
+    assert any(line.startswith('python: gymnasium.make("sb3_traces:HexapodSerial-v0", port=') for line in server.printed)
+    env = gym.make("HexapodSerial-v0", **kwargs)  # exactly as printed
     try:
         tally = RewardTally()
-        model = CTrace(env, seed=0).learn(150, callback=tally)
+        model = CTrace(env, seed=0, exploration="boltzmann", temperature=1.0).learn(150, callback=tally)
         assert model.num_timesteps == 150 and np.isfinite(model.q_table).all()
         assert env.unwrapped.reconnects == 1
         assert tally.moved > 0  # the PS/2 stream over the tty produced rewards
@@ -148,6 +161,37 @@ def test_killing_the_pty_server_truncates_and_a_restart_reconnects(pty_server):
         obs, info = env.reset()
         restarter.join()
         assert info["reconnects"] == 2
+        assert not env.step(0)[3]
+    finally:
+        env.close()
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="pseudo-terminals as used here are Linux's")
+def test_a_cold_emulator_restart_fits_in_the_default_reconnect_timeout(pty_server, capsys):
+    """Unplug by killing the server, restart it with an empty compile cache (its slowest start:
+    importing the package, then compiling the emulator), and reconnect with the env's defaults."""
+    directory, start = pty_server
+    first = start()
+    env = gym.make("HexapodSerial-v0", **_printed_env_kwargs(first))  # the default reconnect_timeout
+    try:
+        env.reset(seed=0)
+        env.step(1)
+        first.kill()
+        first.wait(10)
+        assert env.step(2)[-1]["link_lost"]
+        cold = {**os.environ, "NUMBA_CACHE_DIR": str(directory / "empty-cache")}
+        restarted = []
+        restarter = threading.Thread(target=lambda: restarted.append(start(cold)))
+        began = time.monotonic()
+        restarter.start()
+        obs, info = env.reset()
+        waited = time.monotonic() - began
+        restarter.join()
+        assert info["reconnects"] == 2 and restarted
+        with capsys.disabled():
+            print(f"\ncold emulator restart: reconnected after {waited:.1f} s "
+                  f"(reconnect_timeout {env.unwrapped.reconnect_timeout:.0f} s)")
         assert not env.step(0)[3]
     finally:
         env.close()
