@@ -4,8 +4,9 @@
 
     python -m sb3_traces.hardware.serve_pty --link /tmp/hexapod --mouse-link /tmp/hexapod-mouse
 
-prints the board and mouse ttys, then the exact arguments for ``HexapodSerial-v0`` (as Python and
-as rl-zoo3's ``--env-kwargs``), then ``ready``, and serves until killed. ``--link`` makes a
+prints the board and mouse ttys, then the exact arguments for ``HexapodSerial-v0`` (as Python, as
+``sb3-traces train`` and rl-zoo3 ``--env-kwargs``, and as a dict), then ``ready``, and serves until
+killed. ``--link`` makes a
 symlink that survives restarts: kill the server ("unplug") and start it again with the same link,
 and the env's reconnect finds the new tty behind the same path. The board side never blocks: like
 a real board's transmitter, bytes nobody reads are dropped.
@@ -56,11 +57,13 @@ def env_kwargs(emulator: HexapodEmulator, board: str, mouse: str, calibration: s
 
 def _announce(kwargs: dict[str, Any], board_path: str, mouse_path: str) -> None:
     python = ", ".join(f"{key}={value!r}" for key, value in kwargs.items())
+    cli = " ".join(f"{key}={value}" if isinstance(value, str) else f"{key}={value!r}" for key, value in kwargs.items())
     zoo = " ".join(f"{key}:\"{value!r}\"" if isinstance(value, str) else f"{key}:{value!r}"
                    for key, value in kwargs.items())
     print(f"board {board_path}\nmouse {mouse_path}\n"
           f"python: gymnasium.make(\"sb3_traces:HexapodSerial-v0\", {python})\n"
-          f"rl-zoo3: --env HexapodSerial-v0 --env-kwargs {zoo}\n"
+          f"sb3-traces: sb3-traces train ctrace HexapodSerial-v0 --env-kwargs {cli}\n"
+          f"rl-zoo3: python -m sb3_traces.zoo train --algo ctrace --env HexapodSerial-v0 --env-kwargs {zoo}\n"
           f"env_kwargs {kwargs!r}\nready", flush=True)
 
 
