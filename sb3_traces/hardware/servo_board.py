@@ -61,6 +61,8 @@ class ServoBoard:
     """
 
     supports_readback = False
+    #: Appended to a timeout's message: why this kind of board may say nothing at all.
+    silent_causes = ""
 
     def __init__(self, port: Any, channels: Sequence[int], *, reply_timeout: float = 0.1):
         if getattr(port, "timeout", 0) is None:
@@ -72,9 +74,6 @@ class ServoBoard:
         self.reply_timeout = reply_timeout
         self.stale_bytes = 0
         self.late_bytes = 0
-
-    #: Appended to a timeout's message: why this kind of board may say nothing at all.
-    silent_causes = ""
 
     def _write(self, data: bytes) -> None:
         try:
