@@ -140,6 +140,7 @@ class HexapodEmulator:
         self._ignoring = False  # skipping a Pololu-protocol packet addressed to another device
         self._mouse = bytearray()
         self._parser = bytearray()
+        self.detect_baud = detect_baud
         self._awaiting_baud = detect_baud
 
     # -- time and physics ------------------------------------------------------------------

@@ -29,6 +29,7 @@ import sys
 import tty
 from typing import Any, Iterator, Sequence
 
+from sb3_traces.hardware import maestro
 from sb3_traces.hardware.calibration import Calibration
 from sb3_traces.hardware.emulator import HexapodEmulator, warm_up
 from sb3_traces.hardware.serial_env import HexapodSerialEnv
@@ -47,8 +48,10 @@ def env_kwargs(emulator: HexapodEmulator, board: str, mouse: str, calibration: s
         kwargs["calibration"] = calibration
     if emulator.crc:
         kwargs["crc"] = True
-    if emulator._awaiting_baud:
-        kwargs["detect_baud"] = True
+    if emulator.detect_baud:
+        kwargs["detect_baud"] = True  # its baud-rate byte starts a Pololu-protocol command to this device:
+        if emulator.device_number != maestro.DEFAULT_DEVICE_NUMBER:
+            kwargs["device_number"] = emulator.device_number
     if scale != 1.0:
         kwargs.update({name: round(value / scale, 6) for name, value in SCALED_DEFAULTS.items()})
     kwargs["board_serial_timeout"] = round(emulator.serial_timeout / scale, 6)  # the env counts real seconds

@@ -358,3 +358,18 @@ def test_the_packages_in_process_example_runs():
     finally:
         env.close()
         unplug("bench")
+
+
+@pytest.mark.parametrize("board", [{}, {"crc": True}, {"detect_baud": True, "device_number": 5},
+                                   {"serial_timeout": 1.0, "home": "neutral"}])
+def test_the_printed_arguments_drive_each_kind_of_emulated_board_cleanly(bench, board):
+    from sb3_traces.hardware.serve_pty import env_kwargs
+
+    url, emu = bench(seed=0, time_scale=10.0, **board)
+    kwargs = env_kwargs(emu, url, f"{url}/mouse")
+    assert kwargs["control_period"] == pytest.approx(0.036) and ("crc" in kwargs) == board.get("crc", False)
+    with gym.make("HexapodSerial-v0", **kwargs) as env:
+        rewards, infos = walk(env, 12)
+    assert [info["board_errors"] for info in infos] == [0] * 12
+    assert not any(info["link_lost"] for info in infos)
+    assert sum(rewards) > 0
