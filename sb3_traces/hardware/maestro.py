@@ -199,10 +199,10 @@ def decode_position(reply: bytes) -> int:
 #: settings that cause it on this host.
 _CAUSES = (
     (MaestroError.SERIAL_PROTOCOL,
-     "a CRC mismatch is the usual cause: with crc=True and the board's 'Enable CRC' off every CRC byte "
-     "reads as a stray data byte; with crc=False and 'Enable CRC' on the next command interrupts each "
-     "packet (set crc= to match the board's setting). Otherwise the board's serial mode or protocol "
-     "(device_number=None for the compact protocol) does not match"),
+     "crc= does not match the board's 'Enable CRC' setting, the usual cause (with crc=True and 'Enable "
+     "CRC' off each CRC byte reads as a stray data byte; with crc=False and 'Enable CRC' on the next "
+     "command interrupts each packet); or the board's serial mode or protocol does not match "
+     "(device_number=None is the compact protocol)"),
     (MaestroError.SERIAL_CRC,
      "CRC errors: the board's 'Enable CRC' is on and the CRC bytes it gets are wrong: line noise, or a "
      "sender other than this host on the line"),
