@@ -8,29 +8,11 @@ import pytest
 
 import sb3_traces  # noqa: F401  (registers the envs)
 from sb3_traces.envs.hexapod.env import HexapodEnv
-from sb3_traces.hardware.calibration import Calibration
 from sb3_traces.hardware.errors import LinkLostError
 from sb3_traces.hardware.maestro import MaestroError
 from sb3_traces.hardware.urlhandler.protocol_hexapod import plug, unplug
 
-CAL = Calibration.default()
-FAST = dict(control_period=0.005, reset_duration=0.0, reset_steps=2, reconnect_timeout=5.0,
-            reconnect_interval=0.02, reply_timeout=0.05, read_timeout=0.01)
-
-
-@pytest.fixture
-def make_env(bench):
-    envs = []
-
-    def make(emulator_kwargs=None, **kwargs):
-        url, emu = bench(**{"seed": 0, "time_scale": 36.0, **(emulator_kwargs or {})})
-        env = gym.make("HexapodSerial-v0", port=url, **{**FAST, **kwargs})
-        envs.append(env)
-        return env, emu, url.split("//")[1]
-
-    yield make
-    for env in envs:
-        env.close()
+from tests.hardware.emulated import CAL, FAST
 
 
 def test_registered_nondeterministic_with_the_simulators_spaces():
@@ -64,7 +46,7 @@ def test_reset_reaches_the_neutral_stance(make_env):
 def test_reward_counts_every_mouse_count_of_the_ps2_stream(make_env, bench):
     env, emu, name = make_env(mouse=None)
     env.close()
-    env = gym.make("HexapodSerial-v0", port=f"hexapod://{name}", mouse=f"hexapod://{name}/mouse", **FAST)
+    env = gym.make("HexapodSerial-v0", port=f"hexapod://{name}", **{**FAST, "mouse": f"hexapod://{name}/mouse"})
     try:
         env.reset(seed=0)
         start = list(emu.counters)
@@ -239,13 +221,13 @@ def test_bad_arguments_name_the_fix(bench):
     with pytest.raises(ValueError, match="protocol must be"):
         gym.make("HexapodSerial-v0", port=url, protocol="dynamixel")
     with pytest.raises(ValueError, match="needs protocol='maestro'"):
-        gym.make("HexapodSerial-v0", port=url, protocol="mini_ssc")
+        gym.make("HexapodSerial-v0", port=url, protocol="mini_ssc", mouse="board")
     with pytest.raises(ValueError, match="every wait is bounded"):
-        gym.make("HexapodSerial-v0", port=url, read_timeout=0)
+        gym.make("HexapodSerial-v0", port=url, read_timeout=0, mouse=None)
     with pytest.raises(TypeError, match="mouse must be"):
         gym.make("HexapodSerial-v0", port=url, mouse=42)
     with pytest.raises(ValueError, match="forward must be"):
-        gym.make("HexapodSerial-v0", port=url, mouse_forward="z")
+        gym.make("HexapodSerial-v0", port=url, mouse_forward="z", mouse=None)
     env = gym.make("HexapodSerial-v0", port=url, **FAST)
     env.reset(seed=0)
     with pytest.raises(ValueError, match="0, 1, 2 or 3"):
