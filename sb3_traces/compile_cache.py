@@ -8,14 +8,16 @@ from the cache. Every function defined in this package, and every runner loop co
 of *all* the package's sources: any edit recompiles everything that depends on the package, and
 nothing stale is ever loaded.
 
-:func:`install` puts the locators in front of numba's own; ``sb3_traces/__init__.py`` calls it
-before any compiled function is defined (numba picks a function's locator when it is decorated).
+:func:`install` puts the locators in front of numba's own, and makes an index that no longer
+unpickles (it names a type since removed) a cache miss; ``sb3_traces/__init__.py`` calls it before
+any compiled function is defined (numba picks a function's locator when it is decorated).
 """
 
 from __future__ import annotations
 
 import hashlib
 import pathlib
+import pickle
 
 from numba.core import caching
 
@@ -73,6 +75,18 @@ class PackageUserWideCacheLocator(_PackageStamp, caching.UserWideCacheLocator):
 LOCATORS = (PackageUserProvidedCacheLocator, PackageInTreeCacheLocator, PackageUserWideCacheLocator)
 
 
+class TolerantIndexDataCacheFile(caching.IndexDataCacheFile):
+    """numba's index file, read as empty when it no longer unpickles: an index written before an
+    edit can name a type the package no longer defines (numba unpickles it before it compares
+    the source stamp, and would raise instead of recompiling)."""
+
+    def _load_index(self):
+        try:
+            return super()._load_index()
+        except (AttributeError, ImportError, EOFError, pickle.UnpicklingError):
+            return {}
+
+
 def install() -> None:
     """Put this package's locators first in numba's list (idempotent)."""
     impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # renamed in numba 0.6x
@@ -80,3 +94,4 @@ def install() -> None:
     for locator in reversed(LOCATORS):
         if locator not in classes:
             classes.insert(0, locator)
+    caching.IndexDataCacheFile = TolerantIndexDataCacheFile

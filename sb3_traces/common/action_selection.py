@@ -1,8 +1,11 @@
-"""Action selection from a row of Q, driven by one uniform draw (ALGORITHMS.md, "Shared pieces").
+"""Action selection from a row of Q, driven by one uniform draw (docs/algorithms.md, "Shared pieces").
 
 Every selector takes its randomness as an argument ``u`` in [0, 1): the SB3 ``learn()`` loop draws
 it from the algorithm's ``numpy`` Generator, the compiled runner inside its loop, and the same draws
 give the same actions on both paths.
+
+Compiled without reference counting (``_nrt=False``: a row view then costs nothing; nothing here
+allocates or returns an array), as the trace rules are (see ``common/traces.py``).
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ GREEDY = 2
 EXPLORATION_MODES = {"boltzmann": BOLTZMANN, "epsilon_greedy": EPSILON_GREEDY, "greedy": GREEDY}
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def row_max(q_row: np.ndarray) -> float:
     """``max_b Q(s, b)`` by a plain loop (numba's ``ndarray.max()`` costs ~35x more on a short row)."""
     best = q_row[0]
@@ -27,7 +30,7 @@ def row_max(q_row: np.ndarray) -> float:
     return best
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def greedy_action(q_row: np.ndarray) -> int:
     """The first action with the largest value."""
     best = 0
@@ -37,27 +40,44 @@ def greedy_action(q_row: np.ndarray) -> int:
     return best
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
+def boltzmann_weight(q_value: float, q_max: float, temperature: float) -> float:
+    """``exp((Q(a) - max Q) / T)``: exactly 1.0 for a maximal action without calling ``exp``."""
+    return 1.0 if q_value == q_max else np.exp((q_value - q_max) / temperature)
+
+
+@numba.njit(cache=True, _nrt=False)
 def boltzmann_action(q_row: np.ndarray, temperature: float, u: float) -> int:
     """Sample P(a) = exp(Q(a)/T) / sum_b exp(Q(b)/T) (Lin 1992), max subtracted for stability.
 
-    Inverse-CDF sampling: the first ``a`` whose cumulative weight exceeds ``u * total``.
+    Inverse-CDF sampling: the first ``a`` whose cumulative weight exceeds ``u * total``. Each weight
+    is computed once for two actions (the paper's domains: one ``exp`` a draw, none when tied);
+    with more actions the second pass recomputes the weights up to the chosen action.
     """
     n_actions = q_row.shape[0]
     q_max = row_max(q_row)
+    if n_actions == 2:
+        w0 = boltzmann_weight(q_row[0], q_max, temperature)
+        w1 = boltzmann_weight(q_row[1], q_max, temperature)
+        threshold = u * (w0 + w1)
+        if w0 > threshold:
+            return 0
+        if w0 + w1 > threshold:
+            return 1
+        return greedy_action(q_row)
     total = 0.0
     for b in range(n_actions):
-        total += np.exp((q_row[b] - q_max) / temperature)
+        total += boltzmann_weight(q_row[b], q_max, temperature)
     threshold = u * total
     cumulative = 0.0
     for b in range(n_actions):
-        cumulative += np.exp((q_row[b] - q_max) / temperature)
+        cumulative += boltzmann_weight(q_row[b], q_max, temperature)
         if cumulative > threshold:
             return b
     return greedy_action(q_row)  # u * total rounded up to total: the greedy action has weight 1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def epsilon_greedy_action(q_row: np.ndarray, epsilon: float, u: float) -> int:
     """With probability epsilon a uniformly random action (``u / epsilon`` reused), else greedy."""
     if u < epsilon:
@@ -65,7 +85,7 @@ def epsilon_greedy_action(q_row: np.ndarray, epsilon: float, u: float) -> int:
     return greedy_action(q_row)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def is_policy_action(q_row: np.ndarray, action: int) -> bool:
     """Whether ``action`` is the greedy policy's action: the first action with the largest value, as
     :func:`greedy_action` and ``predict(deterministic=True)`` pick it. Any other action, a tied one
@@ -78,7 +98,7 @@ def is_policy_action(q_row: np.ndarray, action: int) -> bool:
     return action == greedy_action(q_row)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def select_action(q_row: np.ndarray, mode: int, temperature: float, epsilon: float, u: float) -> int:
     """One action by the exploration ``mode`` (BOLTZMANN, EPSILON_GREEDY or GREEDY)."""
     if mode == BOLTZMANN:
@@ -88,7 +108,7 @@ def select_action(q_row: np.ndarray, mode: int, temperature: float, epsilon: flo
     return greedy_action(q_row)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def q_table_act(table, s, mode, temperature, epsilon, u):
     """The ``act_function`` of Q-table learners: ``(action, is_policy)`` in state ``s``.
 

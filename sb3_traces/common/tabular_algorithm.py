@@ -32,7 +32,7 @@ from stable_baselines3.common.vec_env.patch_gym import _patch_env
 from sb3_traces.common.action_selection import EXPLORATION_MODES, q_table_act
 from sb3_traces.common.lean_vec_env import LeanVecEnv, is_own_env
 from sb3_traces.common.observation import check_action_space
-from sb3_traces.common.traces import CONTINUING, TERMINATED, TRUNCATED, allocate_traces
+from sb3_traces.common.traces import CONTINUING, TERMINATED, TRUNCATED, allocate_traces, trace_active_pairs
 from sb3_traces.common.validation import (
     check_epsilon,
     check_gamma,
@@ -91,7 +91,7 @@ def _step_batch(table, learner_state, n_states, states, actions, policy_flags, r
     active = 0.0
     if learner_uses_traces:
         for e in range(states.shape[0]):
-            active += learner_state.n_active[e]
+            active += trace_active_pairs(learner_state, e)
     return updates, non_policy, active
 
 

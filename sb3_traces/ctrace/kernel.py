@@ -7,13 +7,13 @@ import numba
 from sb3_traces.common import traces as T
 
 
-@numba.njit(cache=True)
-def c_trace_step(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
+@numba.njit(cache=True, _nrt=False)
+def c_trace_rule(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
     """One step of C-Trace in env ``e``: P-Trace, plus a corrected truncated return (CTR) update
     whenever a non-policy action is chosen, bootstrapped from ``max_b Q(s, b)`` of the state it is
     chosen in, before the traces are zeroed. At a truncation the same CTR update bootstraps from the
     final observation ``s_next``; at termination, P-Trace's terminal update.
-    Returns the number of table entries updated.
+    ``tr`` is the trace arrays (``common/traces.py``). Returns the number of table entries updated.
     """
     updates = 0
     if not is_policy:
@@ -26,3 +26,9 @@ def c_trace_step(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
         updates += T.corrected_truncated_return_update(q, tr, e, s_next, gamma)
         T.trace_end_episode(tr, e)
     return updates
+
+
+@numba.njit(cache=True)
+def c_trace_step(q, traces, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
+    """``CTrace.step_function``: :func:`c_trace_rule` on the trace set, with room for the visit."""
+    return c_trace_rule(q, T.trace_arrays_with_room(traces, e), e, s, a, is_policy, r, outcome, s_next, beta, gamma)

@@ -43,7 +43,7 @@ FAILURE, SURVIVAL = 0, 1
 _REWARD_MODES = {"failure": FAILURE, "survival": SURVIVAL}
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def cartpole_reset(env_rng, random_start, params, state, observed, disturbance, sensor):
     """``NoisyCartPoleEnv.reset`` into ``state``: zeros or 4 uniform draws in +-0.05, then 4
     sensor draws (into ``sensor``); returns the observed box."""
@@ -55,7 +55,7 @@ def cartpole_reset(env_rng, random_start, params, state, observed, disturbance, 
     return cartpole_box_unchecked(observed)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def cartpole_env_step(state, action, params, env_rng, next_state, observed, disturbance, sensor):
     """``NoisyCartPoleEnv.step`` for the BOXES observation, into ``next_state``: 8 normal draws
     (4 into ``disturbance``, then 4 into ``sensor``, the env's order); returns ``(box, failed)``.

@@ -25,7 +25,7 @@ TWELVE_DEGREES = 0.2094384
 FIFTY_DEGREES = 0.87266
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def cartpole_box_unchecked(state):
     """pole.c ``get_box`` without its failure test: always a box in 0..161."""
     x, x_dot, theta, theta_dot = state[0], state[1], state[2], state[3]
@@ -62,7 +62,7 @@ def cartpole_box_unchecked(state):
     return box
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def cartpole_box(state):
     """pole.c ``get_box``: -1 if ``|x| > 2.4`` or ``|theta| > 12`` degrees, else 0..161."""
     if state[0] < -2.4 or state[0] > 2.4 or state[2] < -TWELVE_DEGREES or state[2] > TWELVE_DEGREES:

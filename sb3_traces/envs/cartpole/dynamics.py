@@ -125,7 +125,7 @@ def cartpole_params(
     return params
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def cartpole_physics_into(state, action, params, out):
     """One noiseless Euler step into ``out`` (no allocation; ``out`` may not be ``state``),
     gymnasium CartPoleEnv.step's arithmetic in its order."""
@@ -157,7 +157,7 @@ def cartpole_physics(state, action, params):
     return next_state
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def cartpole_failed(state, params):
     """pole.c / gymnasium failure: the cart left the track or the pole passed 12 degrees."""
     x_thr = params[P_X_THRESHOLD]
@@ -165,7 +165,7 @@ def cartpole_failed(state, params):
     return state[0] < -x_thr or state[0] > x_thr or state[2] < -theta_thr or state[2] > theta_thr
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def noise_scale(value, i, params):
     """Noise scale of state variable ``i`` at ``value``: model 1 ``sigma * |v|``, model 2 ``sigma * sd(v)``."""
     return params[P_NOISE_LEVEL] * (abs(value) if params[P_NOISE_MODEL] == 1.0 else params[P_SD + i])
@@ -180,7 +180,7 @@ def noise_scales(state, params):
     return scales
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def cartpole_step_into(state, action, params, noise, out):
     """:func:`cartpole_step` into ``out`` (no allocation; ``out`` may not be ``state``); returns ``failed``."""
     cartpole_physics_into(state, action, params, out)
@@ -198,7 +198,7 @@ def cartpole_step(state, action, params, noise):
     return next_state, failed
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def cartpole_observe_into(state, params, noise, out):
     """:func:`cartpole_observe` into ``out`` (no allocation)."""
     sensing = params[P_SENSOR_NOISE] != 0.0 and params[P_NOISE_LEVEL] != 0.0
