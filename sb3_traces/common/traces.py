@@ -108,9 +108,9 @@ class TraceSet(structref.StructRefProxy):
     ``clock``, ``n_active`` (arrays over envs), ``capacity``, ``n_pairs``, ``arrays``.
     """
 
-    def __new__(cls, n_envs: int, n_pairs: int):
-        arrays = _empty_arrays(int(n_envs), int(n_pairs), min(int(n_pairs), INITIAL_CAPACITY))
-        return _new_trace_set(arrays, int(n_pairs))
+    def __new__(cls, n_envs: int, n_pairs: int, capacity: int | None = None):
+        capacity = min(int(n_pairs), INITIAL_CAPACITY if capacity is None else max(int(capacity), 1))
+        return _new_trace_set(_empty_arrays(int(n_envs), int(n_pairs), capacity), int(n_pairs))
 
     def __reduce__(self):
         return _trace_set_from_arrays, (tuple(self.arrays), self.n_pairs)
@@ -162,9 +162,10 @@ def _trace_set_from_arrays(arrays: tuple, n_pairs: int) -> TraceSet:
     return _new_trace_set(TraceArrays(*(np.array(a) for a in arrays)), int(n_pairs))
 
 
-def allocate_traces(n_envs: int, n_pairs: int) -> TraceSet:
-    """Empty trace sets for ``n_envs`` environments over ``n_pairs`` (state, action) pairs."""
-    return TraceSet(n_envs, n_pairs)
+def allocate_traces(n_envs: int, n_pairs: int, capacity: int | None = None) -> TraceSet:
+    """Empty trace sets for ``n_envs`` environments over ``n_pairs`` (state, action) pairs, with
+    ``capacity`` slots per env to start with (default :data:`INITIAL_CAPACITY`, at most ``n_pairs``)."""
+    return TraceSet(n_envs, n_pairs, capacity)
 
 
 @numba.njit(cache=True)
