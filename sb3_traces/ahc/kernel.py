@@ -51,7 +51,7 @@ def allocate_ahc_state(
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def ahc_clear(tr, e):
     """Zero env ``e``'s traces (pole.c does so at every failure)."""
     for i in range(tr.n_active[e]):
@@ -62,7 +62,7 @@ def ahc_clear(tr, e):
     tr.n_active[e] = 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def ahc_step(table, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
     """One environment step of AHC in env ``e``: ``table`` is the policy's ``(w, v)``, ``beta`` the
     critic's learning rate, the actor's alpha and the decays come from the state. Returns the

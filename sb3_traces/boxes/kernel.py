@@ -69,7 +69,7 @@ def allocate_boxes_state(n_envs: int, n_pairs: int) -> BoxesState:
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def boxes_check_reward(tr, e, r, outcome):
     """Raise ValueError if the reward of this step makes trial length a meaningless objective."""
     if outcome == TERMINATED:
@@ -86,7 +86,7 @@ def boxes_check_reward(tr, e, r, outcome):
         raise ValueError(VARYING_STEP_REWARD)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def boxes_end_trial(tr, e):
     """Forget the trial's decisions and restart its clock."""
     for i in range(tr.n_active[e]):
@@ -99,7 +99,7 @@ def boxes_end_trial(tr, e):
     tr.last_pair[e] = -1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def boxes_learn_from_failure(table, tr, e):
     """The end-of-trial update after a failure at trial length ``T_f = clock``; returns pairs updated."""
     dk = table.constants[DK]
@@ -119,7 +119,7 @@ def boxes_learn_from_failure(table, tr, e):
     return tr.n_active[e]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def boxes_step(table, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
     """One environment step of BOXES in env ``e`` (``is_policy``, ``beta``, ``gamma`` are unused).
 

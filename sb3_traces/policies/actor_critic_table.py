@@ -25,7 +25,7 @@ def n_preferences(n_actions: int) -> int:
     return 1 if n_actions == 2 else n_actions
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def actor_critic_act(table, s, mode, temperature, epsilon, u):
     """The AHC's ``act_function``: ``(action, is_policy)`` in box ``s``; ``temperature`` and
     ``epsilon`` are unused (the actor's own probabilities explore).

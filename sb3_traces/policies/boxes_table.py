@@ -21,7 +21,7 @@ BoxesTable.__doc__ = (
 DK, K, C0, C1 = range(4)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def boxes_value(table, s, b):
     """``(L + K target) / (U + K)`` with ``target = C0 + C1 GL / GU`` (``C0`` before any trial)."""
     constants, totals = table.constants, table.totals
@@ -31,7 +31,7 @@ def boxes_value(table, s, b):
     return (table.life[s, b] + constants[K] * target) / (table.usage[s, b] + constants[K])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def boxes_act(table, s, mode, temperature, epsilon, u):
     """BOXES' ``act_function``: the action of largest value in box ``s``, always a policy action.
 

@@ -33,7 +33,7 @@ def allocate_eligibility(n_envs: int, n_pairs: int) -> dict[str, np.ndarray]:
     }
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def eligibility_clear(tr, e):
     """``e(s, a) <- 0`` for every pair of env ``e`` (episode end, Watkins' cut)."""
     for i in range(tr.n_active[e]):
@@ -43,7 +43,7 @@ def eligibility_clear(tr, e):
     tr.n_active[e] = 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def eligibility_list(tr, e, index):
     """Put ``index`` on env ``e``'s list of entries with a trace (once); uses only ``listed``,
     ``active`` and ``n_active``, so AHC's per-state traces share it."""
@@ -53,7 +53,7 @@ def eligibility_list(tr, e, index):
         tr.n_active[e] += 1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def eligibility_mark(tr, e, pair, replacing):
     """The visit of ``pair``: ``e += 1`` (accumulating) or ``e <- 1`` (replacing)."""
     eligibility_list(tr, e, pair)
@@ -63,14 +63,14 @@ def eligibility_mark(tr, e, pair, replacing):
         tr.trace[e, pair] += 1.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def eligibility_zero_state(tr, e, s, n_actions):
     """``e(s, b) <- 0`` for every action b of state s (replacing traces "with clearing")."""
     for b in range(n_actions):
         tr.trace[e, s * n_actions + b] = 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def eligibility_decay_apply(q, tr, e, decay, step):
     """For every listed pair: ``e(p) *= decay`` then ``Q(p) += step * e(p)``. Returns pairs touched.
 

@@ -57,7 +57,7 @@ def allocate_sarsa_lambda_state(
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def sarsa_transition_update(q, tr, e, s, a, r, outcome, s_next, a_next, beta, gamma):
     """Complete the transition (s, a, r, s') of env ``e``: with ``a_next`` when ``outcome`` is
     CONTINUING (SARSA's target), else as 1-step Q-learning treats an episode end (``y = r`` at
@@ -79,7 +79,7 @@ def sarsa_transition_update(q, tr, e, s, a, r, outcome, s_next, a_next, beta, ga
     return updates
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def sarsa_lambda_step(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
     """One environment step of SARSA(lambda) in env ``e`` (``is_policy`` is unused: SARSA learns the
     values of the policy it follows). Returns the number of table entries updated."""
