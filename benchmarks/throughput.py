@@ -134,17 +134,14 @@ def runner_steps_per_s(name: str, steps: int) -> tuple[float, dict[str, Any]]:
 @numba.njit(cache=True)
 def _compiled_env_loop(params, steps, env_rng, action_rng):
     """The runner's env step alone, random actions: the compiled yardstick."""
-    state, next_state, observed, disturbance, sensor = np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4)
-    cartpole_reset(env_rng, False, params, state, observed, disturbance, sensor)
+    state, noise, observed = np.zeros(4), np.zeros(8), np.zeros(4)
+    cartpole_reset(env_rng, False, params, state, noise, observed)
     boxes = 0
     for _ in range(steps):
-        box, failed = cartpole_env_step(
-            state, int(action_rng.random() < 0.5), params, env_rng, next_state, observed, disturbance, sensor
-        )
-        state, next_state = next_state, state
+        box, failed = cartpole_env_step(state, int(action_rng.random() < 0.5), params, env_rng, noise, observed)
         boxes += box
         if failed:
-            cartpole_reset(env_rng, False, params, state, observed, disturbance, sensor)
+            cartpole_reset(env_rng, False, params, state, noise, observed)
     return boxes
 
 

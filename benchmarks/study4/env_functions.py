@@ -109,27 +109,21 @@ def random_walk_env_step(env_state, action, env_params, env_rng):
 
 
 # ---------------------------------------------------------------- pole-and-cart (NoisyCartPoleBoxes-v0)
-#: length of cart-pole's ``env_state``: the true state, then the runner's work arrays (next state,
-#: observed state, disturbance draws, sensor draws), 4 each
-CARTPOLE_STATE_SIZE = 20
+#: length of cart-pole's ``env_state``: the true state (4), then the runner's work arrays: the noise
+#: draws (8) and the observed state (4)
+CARTPOLE_STATE_SIZE = 16
 
 
 @numba.njit(cache=True)
 def cartpole_boxes_reset(env_state, env_params, env_rng):
     """``NoisyCartPoleBoxesEnv.reset`` with ``start_state="zero"`` (pole.c), via the runner's reset."""
-    return cartpole_reset(
-        env_rng, False, env_params, env_state[0:4], env_state[8:12], env_state[12:16], env_state[16:20]
-    )
+    return cartpole_reset(env_rng, False, env_params, env_state[0:4], env_state[4:12], env_state[12:16])
 
 
 @numba.njit(cache=True)
 def cartpole_boxes_step(env_state, action, env_params, env_rng):
     """``NoisyCartPoleBoxesEnv.step`` with the failure signal: r = -1 at failure, else 0."""
-    box, failed = cartpole_env_step(
-        env_state[0:4], action, env_params, env_rng, env_state[4:8], env_state[8:12], env_state[12:16],
-        env_state[16:20],
-    )
-    env_state[0:4] = env_state[4:8]
+    box, failed = cartpole_env_step(env_state[0:4], action, env_params, env_rng, env_state[4:12], env_state[12:16])
     return box, -1.0 if failed else 0.0, failed
 
 

@@ -10,8 +10,9 @@ same table (tests/speed/test_equivalence.py):
 
 - learner draws: one uniform per step from ``model._rng`` (the generator the SB3 loop uses);
 - env draws: ``numpy.random.default_rng(seed)``, the generator gymnasium makes for
-  ``env.reset(seed=seed)``: per reset 4 uniforms (``start_state="random"`` only) then 4 normals
-  (sensor), per step 8 normals (4 disturbance, 4 sensor), as ``NoisyCartPoleEnv``;
+  ``env.reset(seed=seed)``: per reset 4 uniforms (``start_state="random"`` only) then, with the
+  noise on, 4 normals (sensor), per step 8 normals with the noise on (4 disturbance, 4 sensor) and
+  none without, as ``NoisyCartPoleEnv``;
 - a trial ends at failure (terminated, r = -1) or at ``max_episode_steps`` (truncated, the
   registered ``TimeLimit``); the next trial starts with a reset.
 
@@ -29,7 +30,13 @@ import numpy as np
 from sb3_traces.common.action_selection import GREEDY
 from sb3_traces.common.traces import CONTINUING, TERMINATED, TRUNCATED
 from sb3_traces.envs.cartpole.boxes import cartpole_box_unchecked
-from sb3_traces.envs.cartpole.dynamics import cartpole_observe_into, cartpole_params, cartpole_step_into
+from sb3_traces.envs.cartpole.dynamics import (
+    NOISE_DRAWS_PER_STEP,
+    cartpole_draws_noise,
+    cartpole_observe_into,
+    cartpole_params,
+    cartpole_step_into,
+)
 from sb3_traces.envs.cartpole.env import MAX_EPISODE_STEPS, RANDOM_START_HALF_WIDTH
 from sb3_traces.runner.learner import copy_table, make_learner, resolve_algorithm
 from sb3_traces.runner.specialise import bind_learner, unbound_learner
@@ -44,28 +51,28 @@ _REWARD_MODES = {"failure": FAILURE, "survival": SURVIVAL}
 
 
 @numba.njit(cache=True, _nrt=False)
-def cartpole_reset(env_rng, random_start, params, state, observed, disturbance, sensor):
-    """``NoisyCartPoleEnv.reset`` into ``state``: zeros or 4 uniform draws in +-0.05, then 4
-    sensor draws (into ``sensor``); returns the observed box."""
+def cartpole_reset(env_rng, random_start, params, state, noise, observed):
+    """``NoisyCartPoleEnv.reset`` into ``state``: zeros or 4 uniform draws in +-0.05, then, with the
+    noise on, 4 sensor draws (into ``noise[4:]``); returns the observed box."""
     for i in range(4):
         state[i] = env_rng.uniform(-RANDOM_START_HALF_WIDTH, RANDOM_START_HALF_WIDTH) if random_start else 0.0
-    for i in range(4):
-        sensor[i] = env_rng.standard_normal()
-    cartpole_observe_into(state, params, sensor, observed)
+    if cartpole_draws_noise(params):
+        for i in range(4, NOISE_DRAWS_PER_STEP):
+            noise[i] = env_rng.standard_normal()
+    cartpole_observe_into(state, params, noise[4:], observed)
     return cartpole_box_unchecked(observed)
 
 
 @numba.njit(cache=True, _nrt=False)
-def cartpole_env_step(state, action, params, env_rng, next_state, observed, disturbance, sensor):
-    """``NoisyCartPoleEnv.step`` for the BOXES observation, into ``next_state``: 8 normal draws
-    (4 into ``disturbance``, then 4 into ``sensor``, the env's order); returns ``(box, failed)``.
-    No allocation, no array views (each view costs a reference-count round trip)."""
-    for i in range(4):
-        disturbance[i] = env_rng.standard_normal()
-    for i in range(4):
-        sensor[i] = env_rng.standard_normal()
-    failed = cartpole_step_into(state, action, params, disturbance, next_state)
-    cartpole_observe_into(next_state, params, sensor, observed)
+def cartpole_env_step(state, action, params, env_rng, noise, observed):
+    """``NoisyCartPoleEnv.step`` for the BOXES observation, in place (``state`` becomes the next true
+    state): with the noise on, 8 normal draws into ``noise`` (4 disturbance, then 4 sensor, the
+    env's order), none without; returns ``(box, failed)``. No allocation, no reference counting."""
+    if cartpole_draws_noise(params):
+        for i in range(NOISE_DRAWS_PER_STEP):
+            noise[i] = env_rng.standard_normal()
+    failed = cartpole_step_into(state, action, params, noise[:4], state)
+    cartpole_observe_into(state, params, noise[4:], observed)
     return cartpole_box_unchecked(observed), failed
 
 
@@ -78,8 +85,8 @@ def _cartpole_learning_loop(
     Returns ``(criterion_trial or -1, total_steps, trials, updates, non_policy_actions)``;
     ``trial_lengths[i]`` is the length of trial ``i``.
     """
-    state, next_state, observed, disturbance, sensor = np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4)
-    s = cartpole_reset(env_rng, random_start, params, state, observed, disturbance, sensor)
+    state, noise, observed = np.zeros(4), np.zeros(NOISE_DRAWS_PER_STEP), np.zeros(4)
+    s = cartpole_reset(env_rng, random_start, params, state, noise, observed)
     steps = 0
     trials = 0
     updates = 0
@@ -90,8 +97,7 @@ def _cartpole_learning_loop(
         a, is_policy = learner_act(table, s, mode, temperature, epsilon, learner_rng.random())
         if not is_policy:
             non_policy += 1
-        s_next, failed = cartpole_env_step(state, a, params, env_rng, next_state, observed, disturbance, sensor)
-        state, next_state = next_state, state
+        s_next, failed = cartpole_env_step(state, a, params, env_rng, noise, observed)
         t += 1
         steps += 1
         r = 1.0 if reward_mode == SURVIVAL else (-1.0 if failed else 0.0)
@@ -110,7 +116,7 @@ def _cartpole_learning_loop(
                 break
             if trials >= max_trials:
                 break
-            s = cartpole_reset(env_rng, random_start, params, state, observed, disturbance, sensor)
+            s = cartpole_reset(env_rng, random_start, params, state, noise, observed)
             t = 0
     return criterion_trial, steps, trials, updates, non_policy
 
@@ -119,15 +125,14 @@ def _cartpole_frozen_loop(table, params, restarts, criterion, env_rng, balanced_
     """Greedy policy, no learning: ``restarts`` trials from random small starts (+-0.05) of at most
     ``criterion`` steps; ``balanced_steps[i]`` = steps trial ``i`` lasted. Returns how many lasted
     ``criterion`` steps."""
-    state, next_state, observed, disturbance, sensor = np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    state, noise, observed = np.zeros(4), np.zeros(NOISE_DRAWS_PER_STEP), np.zeros(4)
     score = 0
     for i in range(restarts):
-        s = cartpole_reset(env_rng, True, params, state, observed, disturbance, sensor)
+        s = cartpole_reset(env_rng, True, params, state, noise, observed)
         t = 0
         while t < criterion:
             a, _ = learner_act(table, s, GREEDY, 1.0, 0.0, 0.5)
-            s, failed = cartpole_env_step(state, a, params, env_rng, next_state, observed, disturbance, sensor)
-            state, next_state = next_state, state
+            s, failed = cartpole_env_step(state, a, params, env_rng, noise, observed)
             t += 1
             if failed:
                 break

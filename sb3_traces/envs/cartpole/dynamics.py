@@ -15,6 +15,11 @@ taken from the freshly integrated state; failure is then judged on the disturbed
 what the agent observes when ``sensor_noise`` is on (:func:`cartpole_observe`; the true state is
 untouched).
 
+Draws (:func:`cartpole_draws_noise`): with a level above 0 and either switch on, a step takes 8
+standard normals (4 for the disturbance, then 4 for the sensor) and a reset 4 (the sensor), both
+sets whichever switch is on, so the true trajectory does not depend on ``sensor_noise``; without
+noise (level 0, or both switches off) nothing is drawn.
+
 All settings travel in one float64 parameter array (numba-callable); build it with
 :func:`cartpole_params`, read it by the ``P_*`` indices.
 
@@ -27,13 +32,15 @@ Signatures (numba ``@njit``)::
         -> (next_state: float64[4], failed: bool)
     cartpole_observe(state: float64[4], params, noise: float64[4]) -> float64[4]
 
-and the same without allocation, writing into ``out`` (a float64[4] other than ``state``), for
-compiled loops (the runner's 8-million-step runs; an allocation costs as much as the physics)::
+and the same without allocation, writing into ``out`` (a float64[4], ``state`` itself allowed), for
+compiled loops (the runner's 50-million-step runs; an allocation costs as much as the physics);
+these are compiled without reference counting (``_nrt=False``, see ``common/traces.py``)::
 
     cartpole_physics_into(state, action, params, out) -> None
     cartpole_step_into(state, action, params, noise, out) -> failed: bool
     cartpole_observe_into(state, params, noise, out) -> None
     noise_scale(value: float, i: int, params) -> float
+    cartpole_draws_noise(params) -> bool
 
 ``noise`` holds 4 standard normal draws (one per state variable) for that use.
 """
@@ -76,6 +83,8 @@ X_THRESHOLD = 2.4
 THETA_THRESHOLD = 12 * 2 * math.pi / 360
 
 NOISE_MODELS = {"proportional": 1, "normalised": 2}
+#: standard normals a noisy step draws: 4 for the disturbance, then 4 for the sensor
+NOISE_DRAWS_PER_STEP = 8
 #: Largest noise level the paper studies (8 %); larger levels are refused as a likely unit error.
 MAX_NOISE_LEVEL = 1.0
 
@@ -127,8 +136,8 @@ def cartpole_params(
 
 @numba.njit(cache=True, _nrt=False)
 def cartpole_physics_into(state, action, params, out):
-    """One noiseless Euler step into ``out`` (no allocation; ``out`` may not be ``state``),
-    gymnasium CartPoleEnv.step's arithmetic in its order."""
+    """One noiseless Euler step into ``out`` (no allocation; ``out`` may be ``state``: it is read
+    first), gymnasium CartPoleEnv.step's arithmetic in its order."""
     x, x_dot, theta, theta_dot = state[0], state[1], state[2], state[3]
     masspole = params[P_MASSPOLE]
     total_mass = masspole + params[P_MASSCART]
@@ -166,6 +175,12 @@ def cartpole_failed(state, params):
 
 
 @numba.njit(cache=True, _nrt=False)
+def cartpole_draws_noise(params):
+    """Whether a step draws its 8 normals (and a reset its 4): a level above 0 and either switch on."""
+    return params[P_NOISE_LEVEL] != 0.0 and (params[P_DISTURBANCE] != 0.0 or params[P_SENSOR_NOISE] != 0.0)
+
+
+@numba.njit(cache=True, _nrt=False)
 def noise_scale(value, i, params):
     """Noise scale of state variable ``i`` at ``value``: model 1 ``sigma * |v|``, model 2 ``sigma * sd(v)``."""
     return params[P_NOISE_LEVEL] * (abs(value) if params[P_NOISE_MODEL] == 1.0 else params[P_SD + i])
@@ -182,7 +197,7 @@ def noise_scales(state, params):
 
 @numba.njit(cache=True, _nrt=False)
 def cartpole_step_into(state, action, params, noise, out):
-    """:func:`cartpole_step` into ``out`` (no allocation; ``out`` may not be ``state``); returns ``failed``."""
+    """:func:`cartpole_step` into ``out`` (no allocation; ``out`` may be ``state``); returns ``failed``."""
     cartpole_physics_into(state, action, params, out)
     if params[P_DISTURBANCE] != 0.0 and params[P_NOISE_LEVEL] != 0.0:
         for i in range(4):

@@ -2,9 +2,13 @@
 
 Subclasses gymnasium's ``CartPoleEnv`` for its spaces and renderer (``render_mode="rgb_array"``
 draws the *true* state); the step is ``dynamics.cartpole_step`` with noise from ``self.np_random``.
-Every step draws 8 standard normals (4 for the disturbance, 4 for the sensor) whatever the
-switches, so the random stream, and with it the true trajectory, does not depend on
-``sensor_noise``.
+
+What is drawn when (``dynamics.cartpole_draws_noise``): with a noise level above 0 and either switch
+on, every step draws 8 standard normals (4 for the disturbance, then 4 for the sensor) and every
+reset 4 (the sensor), after the 4 uniforms of a random start; both sets whichever switch is on, so
+the true trajectory does not depend on ``sensor_noise``. Without noise (level 0, or both switches
+off) a step draws nothing and a reset only a random start's uniforms. The compiled runner
+(``sb3_traces.runner.cartpole``) draws the same, in the same order.
 
 The env has no time limit of its own: the registered ``TimeLimit`` of 10,000 steps is the paper's
 criterion (one trial balancing 200 s); ``gymnasium.make(id, max_episode_steps=-1)`` removes it.
@@ -20,13 +24,21 @@ from gymnasium import spaces
 from gymnasium.envs.classic_control.cartpole import CartPoleEnv
 
 from sb3_traces.envs.cartpole.boxes import N_BOXES, cartpole_box_unchecked
-from sb3_traces.envs.cartpole.dynamics import cartpole_observe, cartpole_params, cartpole_step
+from sb3_traces.envs.cartpole.dynamics import (
+    NOISE_DRAWS_PER_STEP,
+    cartpole_draws_noise,
+    cartpole_observe,
+    cartpole_params,
+    cartpole_step,
+)
 
 REWARD_MODES = ("failure", "survival")
 START_STATES = ("zero", "random")
 #: gymnasium CartPole's reset range, used for ``start_state="random"`` (robustness restarts).
 RANDOM_START_HALF_WIDTH = 0.05
 MAX_EPISODE_STEPS = 10_000
+#: the noise of a step without noise (never read: the noise is off)
+_NO_DRAWS = np.zeros(NOISE_DRAWS_PER_STEP)
 
 
 class NoisyCartPoleEnv(CartPoleEnv):
@@ -65,6 +77,7 @@ class NoisyCartPoleEnv(CartPoleEnv):
             raise ValueError(f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
         super().__init__(render_mode=render_mode)
         self.params = cartpole_params(noise_model, noise_level, disturbance, sensor_noise)
+        self._draws_noise = bool(cartpole_draws_noise(self.params))
         self.noise_model = noise_model
         self.noise_level = float(noise_level)
         self.reward_mode = reward_mode
@@ -88,7 +101,7 @@ class NoisyCartPoleEnv(CartPoleEnv):
             state = np.zeros(4)
         self.state = state
         self.steps_beyond_terminated = None
-        observation = self._observation(self.np_random.standard_normal(4))
+        observation = self._observation(self.np_random.standard_normal(4) if self._draws_noise else _NO_DRAWS[4:])
         if self.render_mode == "human":
             self.render()
         return observation, {"state": self.state.copy()}
@@ -98,7 +111,7 @@ class NoisyCartPoleEnv(CartPoleEnv):
             raise ValueError(f"cart-pole action must be 0 (left) or 1 (right), got {action!r}")
         if self.state is None:
             raise RuntimeError("Call reset() before step()")
-        draws = self.np_random.standard_normal(8)
+        draws = self.np_random.standard_normal(NOISE_DRAWS_PER_STEP) if self._draws_noise else _NO_DRAWS
         self.state, failed = cartpole_step(self.state, int(action), self.params, draws[:4])
         terminated = bool(failed)
         if self.reward_mode == "failure":
