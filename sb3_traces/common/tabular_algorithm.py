@@ -14,12 +14,11 @@ import time
 from typing import Any, Callable, ClassVar, TypeVar
 
 import gymnasium as gym
-import numba
 import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, ConvertCallback
 from stable_baselines3.common.env_util import is_wrapped
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.policies import BasePolicy
@@ -30,9 +29,13 @@ from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.patch_gym import _patch_env
 
 from sb3_traces.common.action_selection import EXPLORATION_MODES, q_table_act
+from sb3_traces.common.learn_loop import (
+    ACTIONS, ACTIVE_SUM, INVALID_STEP, NON_POLICY, UPDATES, LearnLoop,
+    compiled_act_batch, compiled_step_batch,
+)
 from sb3_traces.common.lean_vec_env import LeanVecEnv, is_own_env
 from sb3_traces.common.observation import check_action_space
-from sb3_traces.common.traces import CONTINUING, TERMINATED, TRUNCATED, allocate_traces, trace_active_pairs
+from sb3_traces.common.traces import CONTINUING, TERMINATED, TRUNCATED, allocate_traces
 from sb3_traces.common.validation import (
     check_epsilon,
     check_gamma,
@@ -41,12 +44,11 @@ from sb3_traces.common.validation import (
     check_temperature,
 )
 from sb3_traces.policies.q_table import TabularQPolicy
-from sb3_traces.policies.table_policy import act_batch
-from sb3_traces.runner.specialise import bind_learner, unbound_learner
 
 SelfTabular = TypeVar("SelfTabular", bound="TabularAlgorithm")
 
 _DEEP_POLICY_NAMES = ("MlpPolicy", "CnnPolicy", "MultiInputPolicy")
+_INT64 = np.dtype(np.int64)
 
 
 def _environment_first(env: Any, policy: Any, aliases: dict[str, type]) -> tuple[Any, Any]:
@@ -60,56 +62,6 @@ def _environment_first(env: Any, policy: Any, aliases: dict[str, type]) -> tuple
             f"CTrace('NonMarkov-v0') or CTrace(env=..., policy='TabularQPolicy')."
         )
     return env, policy
-
-
-learner_step = unbound_learner  # bound per algorithm by bind_learner
-learner_uses_traces = False  # bound per algorithm: the class's ``uses_traces``
-
-#: what ``_step_batch`` returns instead of an update count when the step's data is invalid
-INVALID_STEP = -1
-
-
-def _step_batch(table, learner_state, n_states, states, actions, policy_flags, rewards, outcomes, next_states, beta, gamma):
-    """``step_function`` for env 0, 1, ... in order (one learner state per env, one shared table).
-
-    First checks the whole step (finite rewards, states in ``[0, n_states)``) and returns
-    ``(INVALID_STEP, 0, 0.0)`` without touching the table if anything is wrong; else
-    ``(table entries updated, non-policy actions, active trace pairs summed over envs)``.
-    """
-    for e in range(states.shape[0]):
-        if not np.isfinite(rewards[e]) or not (0 <= next_states[e] < n_states):
-            return INVALID_STEP, 0, 0.0
-    updates = 0
-    non_policy = 0
-    for e in range(states.shape[0]):
-        updates += learner_step(
-            table, learner_state, e, states[e], actions[e], policy_flags[e], rewards[e], outcomes[e], next_states[e],
-            beta, gamma,
-        )
-        if not policy_flags[e]:
-            non_policy += 1
-    active = 0.0
-    if learner_uses_traces:
-        for e in range(states.shape[0]):
-            active += trace_active_pairs(learner_state, e)
-    return updates, non_policy, active
-
-
-def _compiled_batches(cls: type, act_args: tuple, step_args: tuple) -> tuple[Callable, Callable]:
-    """Entry points of the class's act batch and step batch for these argument types.
-
-    Compiled once per algorithm and cached on disk: the class's functions are bound at compile
-    time rather than passed as arguments (numba recompiles a cached function that takes a
-    dispatcher argument in every new process, and types that argument on every call; see
-    ``sb3_traces/runner/specialise.py``). Calling the entry point skips numba's per-call typing of
-    the arguments (the learner state alone costs ~3 us a call): ``_run`` keeps the types fixed.
-    """
-    act = bind_learner(act_batch, None, cls.act_function)  # one per act function, shared with the policy
-    step = bind_learner(_step_batch, cls.step_function, cls.act_function, learner_uses_traces=bool(cls.uses_traces))
-    return (
-        act.compile(tuple(numba.typeof(value) for value in act_args)),
-        step.compile(tuple(numba.typeof(value) for value in step_args)),
-    )
 
 
 class TabularAlgorithm(BaseAlgorithm):
@@ -237,7 +189,7 @@ class TabularAlgorithm(BaseAlgorithm):
     def _reset_learner_state(self) -> None:
         n_envs = self.n_envs if getattr(self, "n_envs", None) else 1
         self._learner_state = self._allocate_learner_state(n_envs)
-        self._stats = {"non_policy": 0, "actions": 0, "updates": 0, "active_sum": 0.0}
+        self._stats = np.zeros(4)  # counters since the last log dump (learn_loop.NON_POLICY, ...)
         self._n_updates = 0
 
     def _excluded_save_params(self) -> list[str]:
@@ -358,47 +310,41 @@ class TabularAlgorithm(BaseAlgorithm):
         """The step loop: select, step the env, check, update the table, callbacks and logs.
 
         Per step two compiled calls (the class's ``act_function`` and ``step_function`` over the
-        envs), no torch, no ``policy.predict``: the table is the policy's ``learning_table`` (a
-        numpy view of its parameter). Bad data (a non-finite reward, an observation outside the
-        space) raises the validators' errors before the table is touched.
+        envs, ``common/learn_loop.py``), no torch, no ``policy.predict``: the table is the policy's
+        ``learning_table`` (a numpy view of its parameter). Bad data (a non-finite reward, an
+        observation outside the space) raises the validators' errors before the table is touched.
+        Without a callback (``callback=None``, no progress bar) SB3's per-step callback calls are
+        skipped: they would call nothing.
         """
-        env, encoder = self.env, self.policy.encoder
-        table, learner_state, stats = self.policy.learning_table, self._learner_state, self._stats
-        name, n_envs, rng, gamma, n_states = type(self).__name__, env.num_envs, self._rng, self.gamma, encoder.n_states
-        mode = EXPLORATION_MODES[self.exploration]
-        constant_exploration = not (callable(self.temperature) or callable(self.epsilon))
-        # Discrete observations from a VecEnv buffer are the table rows (less ``start``); range-checked
-        # in the compiled step. Anything else goes through the encoder.
-        discrete = isinstance(self.observation_space, spaces.Discrete)
-        start = int(self.observation_space.start) if discrete else 0
-
-        def encode(obs: np.ndarray) -> np.ndarray:
-            if discrete and obs.dtype == np.int64 and obs.ndim == 1:
-                return obs - start if start else obs
-            return encoder.to_index(obs)
-
+        env, encoder, name, n_envs = self.env, self.policy.encoder, type(self).__name__, self.env.num_envs
+        calls_back = not (type(callback) is ConvertCallback and callback.callback is None)
+        scheduled = callable(self.temperature) or callable(self.epsilon)
         constant_beta = None if callable(self.learning_rate) else float(self.lr_schedule(1.0))
-        all_continuing = np.zeros(n_envs, dtype=np.int8)  # the outcomes of a step without episode ends (never written)
-        states = encoder.to_index(self._last_obs)
-        sample_flags = np.ones(n_envs, dtype=np.bool_)
-        act_envs, step_envs = _compiled_batches(
-            type(self),
-            (table, states, mode, 1.0, 0.0, np.zeros(n_envs), states, sample_flags),
-            (table, learner_state, n_states, states, states, sample_flags, np.zeros(n_envs), np.zeros(n_envs, dtype=np.int8),
-             states, 0.5, gamma),
-        )
+        # Discrete observations from a VecEnv buffer are the table rows (range-checked in the
+        # compiled step); anything else goes through the encoder.
+        discrete = isinstance(self.observation_space, spaces.Discrete) and int(self.observation_space.start) == 0
+        loop = LearnLoop(self.policy.learning_table, self._learner_state, self._rng, encoder.to_index(self._last_obs),
+                         self._stats, encoder.n_states, EXPLORATION_MODES[self.exploration], self.gamma)
+        loop_actions, all_continuing = loop.actions, np.zeros(n_envs, dtype=np.int8)
+        act_envs, step_for_rewards = compiled_act_batch(type(self), loop), {}  # step entry per reward dtype
+        reward_dtype = step_envs = None
+        progress = self._current_progress_remaining
+        self.policy.temperature = float(self._temperature_schedule(progress))
+        self.policy.epsilon = float(self._epsilon_schedule(progress))
         while self.num_timesteps < total_timesteps:
-            if not constant_exploration or self.num_timesteps == self._num_timesteps_at_start:
+            if scheduled:
                 progress = self._current_progress_remaining
                 self.policy.temperature = float(self._temperature_schedule(progress))
                 self.policy.epsilon = float(self._epsilon_schedule(progress))
-            actions = np.empty(n_envs, dtype=np.int64)
-            policy_flags = np.empty(n_envs, dtype=np.bool_)
-            act_envs(table, states, mode, self.policy.temperature, self.policy.epsilon, rng.random(n_envs), actions, policy_flags)
+            act_envs(loop, self.policy.temperature, self.policy.epsilon)
+            actions = loop_actions.copy()
             new_obs, rewards, dones, infos = env.step(actions)
-            new_states = encode(new_obs)
-            any_done = bool(dones[0]) if n_envs == 1 else bool(dones.any())
+            if discrete and new_obs.dtype is _INT64 and new_obs.ndim == 1:
+                new_states = new_obs
+            else:
+                new_states = encoder.to_index(new_obs)
             outcomes, next_states = all_continuing, new_states
+            any_done = bool(dones[0]) if n_envs == 1 else bool(dones.any())  # .any() costs ~1 us
             if any_done:
                 new_states = encoder.to_index(new_obs)  # a reset observation: checked before the next act
                 outcomes, next_states = np.zeros(n_envs, dtype=np.int8), new_states.copy()
@@ -407,28 +353,30 @@ class TabularAlgorithm(BaseAlgorithm):
                     outcomes[i] = TRUNCATED if info.get("TimeLimit.truncated", False) else TERMINATED
                     if "terminal_observation" in info:
                         next_states[i] = encoder.to_index(info["terminal_observation"])[0]
-            rewards = rewards.astype(np.float64, copy=False)
+            if rewards.dtype is not reward_dtype:  # the first step (a VecEnv keeps its reward dtype)
+                if rewards.dtype not in (np.float32, np.float64):
+                    rewards = rewards.astype(np.float64)
+                reward_dtype = rewards.dtype
+                if reward_dtype not in step_for_rewards:
+                    step_for_rewards[reward_dtype] = compiled_step_batch(
+                        type(self), loop, rewards, outcomes, next_states, new_states
+                    )
+                step_envs = step_for_rewards[reward_dtype]
             beta = constant_beta if constant_beta is not None else float(self.lr_schedule(self._current_progress_remaining))
-            updates, non_policy, active = step_envs(
-                table, learner_state, n_states, states, actions, policy_flags, rewards, outcomes, next_states, beta, gamma
-            )
+            updates = step_envs(loop, rewards, outcomes, next_states, new_states, beta)
             if updates == INVALID_STEP:
                 check_rewards(rewards, self.num_timesteps, name)
                 encoder.to_index(new_obs)
                 raise RuntimeError(f"{name}: invalid step data the validators did not name (states {next_states})")
             self._n_updates += updates
-            stats["updates"] += updates
-            stats["actions"] += n_envs
-            stats["non_policy"] += non_policy
-            stats["active_sum"] += active
             self.num_timesteps += n_envs
-            self._update_current_progress_remaining(self.num_timesteps, total_timesteps)
+            self._current_progress_remaining = 1.0 - float(self.num_timesteps) / float(total_timesteps)  # SB3's own update
             self._last_obs = new_obs
             self._last_episode_starts = dones
-            states = new_states
-            callback.update_locals(locals())
-            if not callback.on_step():
-                break
+            if calls_back:
+                callback.update_locals(locals())
+                if not callback.on_step():
+                    break
             if any_done:
                 self._update_info_buffer(infos, dones)
                 episodes_before = self._episode_num
@@ -455,10 +403,10 @@ class TabularAlgorithm(BaseAlgorithm):
         log("train/temperature", self.policy.temperature)
         log("train/n_updates", self._n_updates)
         log("train/mean_abs_q", float(np.abs(self.q_table).mean()))
-        if stats["actions"]:
-            log("trace/non_policy_share", stats["non_policy"] / stats["actions"])
-            log("trace/updates_per_step", stats["updates"] / stats["actions"])
+        if stats[ACTIONS]:
+            log("trace/non_policy_share", float(stats[NON_POLICY] / stats[ACTIONS]))
+            log("trace/updates_per_step", float(stats[UPDATES] / stats[ACTIONS]))
             if self.uses_traces:
-                log("trace/mean_active_pairs", stats["active_sum"] / stats["actions"])
-        stats.update(non_policy=0, actions=0, updates=0, active_sum=0.0)
+                log("trace/mean_active_pairs", float(stats[ACTIVE_SUM] / stats[ACTIONS]))
+        stats[:] = 0.0
         self.logger.dump(step=self.num_timesteps)

@@ -55,7 +55,7 @@ def test_second_fresh_process_compiles_nothing():
     assert not recompiled, f"compiled again in a fresh process (not cached): {recompiled}"
     bound = [name for name in second["hits"] if "__" in name and second["hits"][name]]
     assert any(name.startswith("_cartpole_learning_loop") for name in bound), second["hits"]
-    assert any(name.startswith("_step_batch") for name in bound), second["hits"]
+    assert any(name.startswith("step_batch") for name in bound), second["hits"]
 
 
 EDIT_PROBE = textwrap.dedent(

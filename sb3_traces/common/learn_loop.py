@@ -1,0 +1,165 @@
+"""The compiled half of ``TabularAlgorithm.learn()``: what one step of the SB3 loop hands to numba.
+
+A :class:`LearnLoop` holds, for one ``learn()`` call, everything the compiled batch functions read
+and write (the table, the learner state, the learner's generator, the current states, the chosen
+actions and their policy flags, the log counters). Handing numba one such object costs one pointer
+read; handing it the pieces costs one conversion per array (~45 ns each, ~0.5 us for a trace set
+of nine arrays) on every call, twice a step.
+
+Per step the SB3 loop makes two calls:
+
+- :func:`act_batch` (bound per ``act_function``): one uniform per env from the learner's generator
+  (``Generator.random``, the draws ``rng.random(n_envs)`` would give), the class's act function on
+  ``states``, into ``actions`` and ``policy_flags``;
+- :func:`step_batch` (bound per ``step_function``): checks the step (finite rewards, states in
+  range), then the class's step function for env 0, 1, ... in order, then ``states <- new_states``.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numba
+import numpy as np
+from numba.core import types
+from numba.experimental import structref
+
+from sb3_traces.common.traces import trace_active_pairs
+from sb3_traces.runner.specialise import bind_learner, unbound_learner
+
+learner_step = unbound_learner  # bound per algorithm by bind_learner
+learner_act = unbound_learner
+learner_uses_traces = False  # bound per algorithm: the class's ``uses_traces``
+
+#: what :func:`step_batch` returns instead of an update count when the step's data is invalid
+INVALID_STEP = -1
+#: entries of ``LearnLoop.stats``: counters since the last log dump
+NON_POLICY, ACTIONS, UPDATES, ACTIVE_SUM = range(4)
+
+
+@structref.register
+class LearnLoopType(types.StructRef):
+    def preprocess_fields(self, fields):
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class LearnLoop(structref.StructRefProxy):
+    """What the compiled calls of one ``learn()`` read and write (see the module docstring).
+
+    :param table: the policy's ``learning_table``
+    :param learner_state: the algorithm's learner state
+    :param rng: the learner's generator (driven in place, as numpy would)
+    :param states: the current table rows, one per env (int64)
+    :param stats: the log counters (float64[4]: non-policy actions, actions, updates, active pairs)
+    :param n_states: rows of the table (the range check of the next states)
+    :param mode: the exploration mode
+    :param gamma: the discount factor
+    """
+
+    def __new__(cls, table, learner_state, rng, states, stats, n_states, mode, gamma):
+        n_envs = states.shape[0]
+        return _new_learn_loop(
+            table, learner_state, rng, np.ascontiguousarray(states, dtype=np.int64), np.zeros(n_envs, dtype=np.int64),
+            np.zeros(n_envs, dtype=np.bool_), stats, int(n_states), int(mode), float(gamma),
+        )
+
+    @property
+    def states(self) -> np.ndarray:
+        return _loop_states(self)
+
+    @property
+    def actions(self) -> np.ndarray:
+        return _loop_actions(self)
+
+    @property
+    def policy_flags(self) -> np.ndarray:
+        return _loop_policy_flags(self)
+
+
+_FIELDS = ["table", "learner_state", "rng", "states", "actions", "policy_flags", "stats", "n_states", "mode", "gamma"]
+structref.define_constructor(LearnLoop, LearnLoopType, _FIELDS)
+structref.define_boxing(LearnLoopType, LearnLoop)
+
+
+@numba.njit(cache=True)
+def _new_learn_loop(table, learner_state, rng, states, actions, policy_flags, stats, n_states, mode, gamma):
+    return LearnLoop(table, learner_state, rng, states, actions, policy_flags, stats, n_states, mode, gamma)
+
+
+@numba.njit(cache=True)
+def _loop_states(loop):
+    return loop.states
+
+
+@numba.njit(cache=True)
+def _loop_actions(loop):
+    return loop.actions
+
+
+@numba.njit(cache=True)
+def _loop_policy_flags(loop):
+    return loop.policy_flags
+
+
+def act_batch(loop, temperature, epsilon):
+    """``actions[i], policy_flags[i] = act_function(table, states[i], mode, T, epsilon, u_i)`` for
+    every env ``i``, ``u_i`` the next uniform of the learner's generator."""
+    table, states, actions, policy_flags, rng = loop.table, loop.states, loop.actions, loop.policy_flags, loop.rng
+    mode = loop.mode
+    for i in range(states.shape[0]):
+        actions[i], policy_flags[i] = learner_act(table, states[i], mode, temperature, epsilon, rng.random())
+
+
+def step_batch(loop, rewards, outcomes, next_states, new_states, beta):
+    """``step_function`` for env 0, 1, ... in order (one learner state per env, one shared table),
+    then ``states <- new_states`` (the rows the next actions are chosen in).
+
+    First checks the whole step (finite rewards, next states in ``[0, n_states)``) and returns
+    ``INVALID_STEP`` without touching anything if it is wrong; else the table entries updated.
+    """
+    n_states = loop.n_states
+    for e in range(next_states.shape[0]):
+        if not np.isfinite(rewards[e]) or not (0 <= next_states[e] < n_states):
+            return INVALID_STEP
+    table, learner_state, states, actions, policy_flags = (
+        loop.table, loop.learner_state, loop.states, loop.actions, loop.policy_flags
+    )
+    gamma = loop.gamma
+    updates = 0
+    non_policy = 0
+    active = 0.0
+    for e in range(states.shape[0]):
+        updates += learner_step(
+            table, learner_state, e, states[e], actions[e], policy_flags[e], np.float64(rewards[e]), outcomes[e],
+            next_states[e], beta, gamma,
+        )
+        if not policy_flags[e]:
+            non_policy += 1
+        if learner_uses_traces:
+            active += trace_active_pairs(learner_state, e)
+    for e in range(states.shape[0]):
+        states[e] = new_states[e]
+    stats = loop.stats
+    stats[NON_POLICY] += non_policy
+    stats[ACTIONS] += states.shape[0]
+    stats[UPDATES] += updates
+    stats[ACTIVE_SUM] += active
+    return updates
+
+
+def compiled_act_batch(cls: type, loop: LearnLoop) -> Callable:
+    """Entry point of the class's :func:`act_batch` for ``loop``'s types.
+
+    Compiled once per algorithm and cached on disk: the class's functions are bound at compile
+    time rather than passed as arguments (see ``sb3_traces/runner/specialise.py``). Calling the
+    entry point skips numba's per-call typing of the arguments: the caller keeps the types fixed.
+    """
+    act = bind_learner(act_batch, None, cls.act_function)
+    return act.compile((numba.typeof(loop), numba.float64, numba.float64))
+
+
+def compiled_step_batch(cls: type, loop: LearnLoop, rewards, outcomes, next_states, new_states) -> Callable:
+    """Entry point of the class's :func:`step_batch` for these argument types (as above)."""
+    step = bind_learner(step_batch, cls.step_function, cls.act_function, learner_uses_traces=bool(cls.uses_traces))
+    types_ = (numba.typeof(loop), *(numba.typeof(value) for value in (rewards, outcomes, next_states, new_states)))
+    return step.compile((*types_, numba.float64))
