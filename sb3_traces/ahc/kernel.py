@@ -23,6 +23,7 @@ from collections import namedtuple
 import numba
 import numpy as np
 
+from sb3_traces.common.memory import check_allocation
 from sb3_traces.common.traces import CONTINUING, TERMINATED
 from sb3_traces.sarsa_lambda.eligibility import eligibility_list
 
@@ -38,7 +39,8 @@ AHCState.__doc__ = (
 def allocate_ahc_state(
     n_envs: int, n_states: int, n_preferences: int, actor_learning_rate: float, actor_decay: float, critic_decay: float
 ) -> AHCState:
-    """An empty AHC state for ``n_envs`` environments."""
+    """An empty AHC state for ``n_envs`` environments (MemoryError, with the size, if it would not fit)."""
+    check_allocation(n_envs * n_states * (8 * n_preferences + 17), f"AHC traces of {n_envs} env(s) x {n_states:,} boxes")
     return AHCState(
         actor_trace=np.zeros((n_envs, n_states, n_preferences)),
         critic_trace=np.zeros((n_envs, n_states)),

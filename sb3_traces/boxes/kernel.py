@@ -26,6 +26,7 @@ from collections import namedtuple
 import numba
 import numpy as np
 
+from sb3_traces.common.memory import check_allocation
 from sb3_traces.common.traces import CONTINUING, TERMINATED
 from sb3_traces.policies.boxes_table import DK
 from sb3_traces.sarsa_lambda.eligibility import eligibility_list
@@ -55,7 +56,9 @@ SUCCESS_TERMINAL_REWARD = (
 
 
 def allocate_boxes_state(n_envs: int, n_pairs: int) -> BoxesState:
-    """An empty BOXES trial record for ``n_envs`` environments over ``n_pairs`` (box, action) pairs."""
+    """An empty BOXES trial record for ``n_envs`` environments over ``n_pairs`` (box, action) pairs
+    (MemoryError, with the size, if it would not fit)."""
+    check_allocation(n_envs * n_pairs * 25, f"BOXES trial records of {n_envs} env(s) x {n_pairs:,} pairs")
     return BoxesState(
         n_decisions=np.zeros((n_envs, n_pairs)),
         time_sum=np.zeros((n_envs, n_pairs)),

@@ -47,6 +47,7 @@ from numba.core import types
 from numba.experimental import structref
 
 from sb3_traces.common.action_selection import row_max
+from sb3_traces.common.memory import check_allocation
 
 CONTINUING = 0
 TERMINATED = 1
@@ -87,9 +88,9 @@ def _empty_arrays(n_envs: int, n_pairs: int, capacity: int) -> TraceArrays:
     return TraceArrays(np.zeros((n_envs, capacity), dtype=SLOT), envs, np.zeros((n_envs, n_cells), dtype=np.int64))
 
 
-def trace_set_bytes(n_envs: int, n_pairs: int) -> int:
+def trace_set_bytes(n_envs: int, n_pairs: int, capacity: int | None = None) -> int:
     """Bytes a new trace set takes (it grows only as a segment's active pairs outgrow it)."""
-    capacity = min(n_pairs, INITIAL_CAPACITY)
+    capacity = min(n_pairs, INITIAL_CAPACITY if capacity is None else max(int(capacity), 1))
     n_cells = _geometry(n_pairs, capacity)[0]
     return n_envs * (capacity * SLOT.itemsize + n_cells * 8 + ENV.itemsize)
 
@@ -164,7 +165,9 @@ def _trace_set_from_arrays(arrays: tuple, n_pairs: int) -> TraceSet:
 
 def allocate_traces(n_envs: int, n_pairs: int, capacity: int | None = None) -> TraceSet:
     """Empty trace sets for ``n_envs`` environments over ``n_pairs`` (state, action) pairs, with
-    ``capacity`` slots per env to start with (default :data:`INITIAL_CAPACITY`, at most ``n_pairs``)."""
+    ``capacity`` slots per env to start with (default :data:`INITIAL_CAPACITY`, at most ``n_pairs``);
+    MemoryError, with the size, if they would not fit (``common/memory.py``)."""
+    check_allocation(trace_set_bytes(n_envs, n_pairs, capacity), f"trace sets of {n_envs} env(s)")
     return TraceSet(n_envs, n_pairs, capacity)
 
 

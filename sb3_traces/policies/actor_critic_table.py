@@ -11,6 +11,7 @@ import torch as th
 from gymnasium import spaces
 
 from sb3_traces.common.action_selection import GREEDY, boltzmann_action, greedy_action, is_policy_action
+from sb3_traces.common.memory import check_allocation
 from sb3_traces.policies.table_policy import TablePolicy
 
 ActorCriticTable = namedtuple("ActorCriticTable", "w v")
@@ -75,6 +76,7 @@ class ActorCriticTablePolicy(TablePolicy):
             )
         n_states = self.encoder.n_states
         n_w = n_preferences(self.n_actions)
+        check_allocation(n_states * (n_w + 1) * 8, f"an actor-critic table of {n_states:,} boxes")
         self.w = th.nn.Parameter(th.zeros((n_states, n_w), dtype=th.float64), requires_grad=False)
         self.v = th.nn.Parameter(th.zeros(n_states, dtype=th.float64), requires_grad=False)
 

@@ -11,6 +11,7 @@ import torch as th
 from gymnasium import spaces
 
 from sb3_traces.common.action_selection import GREEDY
+from sb3_traces.common.memory import check_allocation
 from sb3_traces.policies.table_policy import TablePolicy
 
 BoxesTable = namedtuple("BoxesTable", "life usage totals constants")
@@ -87,6 +88,7 @@ class BoxesTablePolicy(TablePolicy):
     ) -> None:
         super().__init__(observation_space, action_space, seed=seed)
         shape = (self.encoder.n_states, self.n_actions)
+        check_allocation(2 * int(np.prod(shape)) * 8, f"BOXES statistics of {shape[0]:,} boxes x {shape[1]} actions")
         self.life = th.nn.Parameter(th.zeros(shape, dtype=th.float64), requires_grad=False)
         self.usage = th.nn.Parameter(th.zeros(shape, dtype=th.float64), requires_grad=False)
         self.totals = th.nn.Parameter(th.zeros(2, dtype=th.float64), requires_grad=False)

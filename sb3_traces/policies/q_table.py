@@ -9,6 +9,7 @@ import torch as th
 from gymnasium import spaces
 
 from sb3_traces.common.action_selection import EXPLORATION_MODES, q_table_act
+from sb3_traces.common.memory import check_allocation
 from sb3_traces.policies.table_policy import TablePolicy
 
 
@@ -46,6 +47,8 @@ class TabularQPolicy(TablePolicy):
         self.exploration = exploration
         self.epsilon = float(epsilon)
         self.q_init = float(q_init)
+        n_states, n_actions = self.encoder.n_states, self.n_actions
+        check_allocation(n_states * n_actions * 8, f"a Q-table of {n_states:,} states x {n_actions} actions")
         self.q = th.nn.Parameter(
             th.full((self.encoder.n_states, self.n_actions), self.q_init, dtype=th.float64), requires_grad=False
         )

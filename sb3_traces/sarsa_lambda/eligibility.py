@@ -22,9 +22,13 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from sb3_traces.common.memory import check_allocation
+
 
 def allocate_eligibility(n_envs: int, n_pairs: int) -> dict[str, np.ndarray]:
-    """The four arrays of an empty trace set (fields of the caller's namedtuple)."""
+    """The four arrays of an empty trace set (fields of the caller's namedtuple); MemoryError, with
+    the size, if they would not fit (``common/memory.py``)."""
+    check_allocation(n_envs * (n_pairs * 17 + 8), f"eligibility traces of {n_envs} env(s) x {n_pairs:,} pairs")
     return {
         "trace": np.zeros((n_envs, n_pairs)),
         "listed": np.zeros((n_envs, n_pairs), dtype=np.bool_),
