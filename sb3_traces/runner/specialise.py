@@ -19,6 +19,7 @@ edit anywhere in the package, even when the loop itself lives outside it (``benc
 
 from __future__ import annotations
 
+import hashlib
 import re
 import types
 from typing import Callable
@@ -31,12 +32,19 @@ _compiled: dict[tuple[Callable, Callable, Callable], Callable] = {}
 
 
 def _dispatcher_name(function: Callable, role: str) -> str:
+    """The function's module and name, and for one defined outside the package a hash of its code
+    (the package's sources stamp the cache; a learner written elsewhere, in a test or a benchmark,
+    must not run its cached old code after an edit)."""
     py_func = getattr(function, "py_func", None)
     if py_func is None:
         raise TypeError(
             f"the learner's {role} must be a numba-compiled function (@numba.njit), got {function!r}"
         )
-    return re.sub(r"\W", "_", f"{py_func.__module__}_{py_func.__qualname__}")
+    name = re.sub(r"\W", "_", f"{py_func.__module__}_{py_func.__qualname__}")
+    if not py_func.__module__.startswith("sb3_traces."):
+        code = py_func.__code__
+        name += "_" + hashlib.sha1(code.co_code + repr(code.co_consts).encode()).hexdigest()[:8]
+    return name
 
 
 def bind_learner(

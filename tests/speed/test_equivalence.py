@@ -9,19 +9,24 @@ identical calls to the same compiled functions -> bit-identical tables (``array_
 from __future__ import annotations
 
 import gymnasium as gym
+import numba
 import numpy as np
 import pytest
 
 import sb3_traces  # noqa: F401  (registers the envs)
+from sb3_traces import QLearning
+from sb3_traces.common.traces import TERMINATED, TRUNCATED
 from sb3_traces.registry import TABULAR_ALGOS
 from sb3_traces.runner import cartpole_robustness, run_cartpole
 
 STEPS = 3000
 ENV_SETTINGS = dict(noise_model="proportional", noise_level=0.05, sensor_noise=True, disturbance=True)
-#: per-class keyword arguments so that each learner takes both policy and non-policy actions
-LEARNER_KWARGS = {"temperature": 0.05}
-#: learners that always act greedily (BOXES: Michie & Chambers' greedy choice)
-GREEDY_LEARNERS = {"boxes"}
+#: every learner at one temperature, low enough that each takes both policy and non-policy actions
+TEMPERATURE = 0.05
+EPSILON = 0.1
+#: learners with their own action choice (BOXES: greedy; AHC: the actor's probabilities)
+OWN_ACTION_CHOICE = {"boxes", "ahc"}
+Q_TABLE_LEARNERS = sorted(set(TABULAR_ALGOS) - OWN_ACTION_CHOICE)
 
 
 def tables_equal(a, b) -> bool:
@@ -31,36 +36,97 @@ def tables_equal(a, b) -> bool:
     return np.array_equal(a, b)
 
 
-def _kwargs(cls) -> dict:
-    import inspect
+def _kwargs(exploration: str = "boltzmann") -> dict:
+    """The same exploration settings for every learner (every class takes them, through **kwargs
+    for those with their own parameters: a filter on the explicit parameters of ``__init__`` once
+    left SarsaLambda and QLambda at the default temperature)."""
+    return dict(temperature=TEMPERATURE, exploration=exploration, epsilon=EPSILON)
 
-    accepted = inspect.signature(cls.__init__).parameters
-    return {key: value for key, value in LEARNER_KWARGS.items() if key in accepted}
 
-
-def _sb3_path(cls, seed: int, steps: int, **env_kwargs):
+def _sb3_path(cls, seed: int, steps: int, exploration: str = "boltzmann", **env_kwargs):
     env = gym.make("NoisyCartPoleBoxes-v0", **ENV_SETTINGS, **env_kwargs)
-    model = cls(env, seed=seed, learning_rate=0.5, gamma=0.99, **_kwargs(cls))
+    model = cls(env, seed=seed, learning_rate=0.5, gamma=0.99, **_kwargs(exploration))
     model.learn(steps)
     return model
 
 
-@pytest.mark.parametrize("name", sorted(TABULAR_ALGOS))
-def test_runner_table_equals_learn_table(name):
+@pytest.mark.parametrize(
+    "name, exploration",
+    [(name, "boltzmann") for name in sorted(TABULAR_ALGOS)] + [(name, "epsilon_greedy") for name in Q_TABLE_LEARNERS],
+)
+def test_runner_table_equals_learn_table(name, exploration):
     cls = TABULAR_ALGOS[name]
-    model = _sb3_path(cls, seed=3, steps=STEPS)
+    model = _sb3_path(cls, seed=3, steps=STEPS, exploration=exploration)
     run = run_cartpole(
         name, seed=3, **ENV_SETTINGS, learning_rate=0.5, gamma=0.99, max_total_steps=STEPS, max_trials=10**6,
-        **_kwargs(cls),
+        **_kwargs(exploration),
     )
+    assert model.temperature == run.settings["temperature"] == TEMPERATURE and model.exploration == exploration
+    if name not in OWN_ACTION_CHOICE:
+        assert model.policy.temperature == TEMPERATURE and model.policy.epsilon == EPSILON
     assert run.steps == STEPS
     assert run.trials > 5, "the test needs several failures to exercise terminal updates"
-    if name not in GREEDY_LEARNERS:
-        assert run.non_policy_actions > 0, "the test needs non-policy actions"
+    if name != "boxes":
+        assert 0 < run.non_policy_actions < STEPS, "the test needs policy and non-policy actions"
     assert tables_equal(run.table, model.policy.learning_table)
     # episode lengths agree too (Monitor's record of the finished episodes)
     monitored = [info["l"] for info in model.ep_info_buffer]
     assert list(run.trial_lengths[-len(monitored):]) == monitored
+
+
+@pytest.mark.parametrize("name", sorted(set(Q_TABLE_LEARNERS) - {"qlearning"}))
+def test_the_temperature_reaches_every_learner(name):
+    """Guard against a learner that ignores its temperature (SarsaLambda and QLambda once ran at
+    T = 1 in this test): another temperature, another table."""
+    tables = [
+        run_cartpole(name, seed=3, **ENV_SETTINGS, max_total_steps=STEPS, max_trials=10**6, temperature=t).table
+        for t in (TEMPERATURE, 1.0)
+    ]
+    assert not tables_equal(*tables)
+
+
+TIME_LIMIT = 60
+
+
+@pytest.mark.parametrize("name", sorted(TABULAR_ALGOS))
+def test_a_run_past_the_time_limit_truncates_alike(name):
+    """The first trial to reach the time limit ends the run with a truncation (the criterion is the
+    time limit): the learner's truncation update (C-Trace's CTR, 1-step Q-learning's bootstrap, ...)
+    must match the SB3 path's, where gymnasium's TimeLimit truncates."""
+    cls = TABULAR_ALGOS[name]
+    run = run_cartpole(
+        name, seed=4, **ENV_SETTINGS, learning_rate=0.5, gamma=0.99, max_trials=10**6, criterion=TIME_LIMIT,
+        max_episode_steps=TIME_LIMIT, **_kwargs(),
+    )
+    assert run.trials_to_criterion == run.trials > 3 and run.trial_lengths[-1] == TIME_LIMIT
+    assert run.steps > TIME_LIMIT
+    model = _sb3_path(cls, seed=4, steps=run.steps, max_episode_steps=TIME_LIMIT)
+    assert model.ep_info_buffer[-1]["l"] == TIME_LIMIT
+    assert tables_equal(run.table, model.policy.learning_table)
+
+
+def _record_outcomes_step(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
+    """A probe learner: marks the final observation of a termination (-1000) and of a truncation (+1000)."""
+    if outcome == TERMINATED:
+        q[s_next, 0] -= 1000.0
+    elif outcome == TRUNCATED:
+        q[s_next, 1] += 1000.0
+    return 1
+
+
+class OutcomeProbe(QLearning):
+    step_function = numba.njit(_record_outcomes_step)
+
+
+def test_the_runner_reports_truncations_and_terminations_as_the_sb3_path_does():
+    """A runner that reported a truncation as a failure (or as nothing) fails here whatever the
+    learner does at a truncation."""
+    run = run_cartpole(OutcomeProbe, seed=5, **ENV_SETTINGS, temperature=TEMPERATURE, max_trials=10**6,
+                       criterion=TIME_LIMIT, max_episode_steps=TIME_LIMIT)
+    assert (run.table[:, 1] > 500).sum() == 1, "one truncation: the last trial"
+    assert (run.table[:, 0] < -500).any(), "failures before it"
+    model = _sb3_path(OutcomeProbe, seed=5, steps=run.steps, max_episode_steps=TIME_LIMIT)
+    assert np.array_equal(run.table, model.q_table)
 
 
 def test_random_start_states_also_agree():
@@ -138,9 +204,9 @@ def test_nonmarkov_runner_equals_learn(name):
 
     cls = TABULAR_ALGOS[name]
     trials = 300
-    model = cls("NonMarkov-v0", seed=5, learning_rate=0.5, **_kwargs(cls))
+    model = cls("NonMarkov-v0", seed=5, learning_rate=0.5, **_kwargs())
     model.learn(2 * trials)
-    run = run_nonmarkov(name, seed=5, trials=trials, learning_rate=0.5, temperature=_kwargs(cls).get("temperature"))
+    run = run_nonmarkov(name, seed=5, trials=trials, learning_rate=0.5, **_kwargs())
     assert tables_equal(run.table, model.policy.learning_table)
     monitored = [info["r"] for info in model.ep_info_buffer]
     assert np.allclose(run.payoffs[-len(monitored):], monitored, atol=1e-6)
