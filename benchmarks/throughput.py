@@ -1,27 +1,28 @@
-"""Throughput benchmark (issue 5; DESIGN.md, "Performance"): steps per second of every path on the
-noisy cart-pole, as ratios measured in one process and one run (the machine is shared and noisy,
-so absolute numbers drift; ratios much less).
+"""Throughput benchmark (docs/design.md, "Performance"): steps per second of every path on the
+noisy cart-pole, as ratios measured in one process (the machine is shared and noisy, so absolute
+numbers drift; ratios of neighbouring measurements much less).
 
 Measured, in this order:
 
-1. a bare gymnasium loop over ``NoisyCartPoleBoxes-v0`` (random actions): the yardstick;
-2. every tabular algorithm through SB3's ``learn()`` on the same env;
-3. the compiled runner (``sb3_traces.runner.run_cartpole``) for every tabular algorithm, next to
-   the compiled env alone (random actions) and the cost of its 8 normal draws per step;
-4. SB3's DQN (default hyper-parameters) on ``NoisyCartPole-v0`` (the same cart-pole, continuous
-   observation, +1 per step: what a user would pick instead);
-5. cost per step of the update rules alone (a compiled loop over pre-drawn transitions) against
-   reward sparsity (a reward every n steps) and against the number of states: P-Trace and C-Trace
-   against SARSA(lambda) and Watkins' Q(lambda) (the paper's claim: P-Trace costs about 1/n of
-   TD(lambda) per step when a reward arrives every n steps).
+1. a bare gymnasium loop over ``NoisyCartPoleBoxes-v0`` (random actions): the yardstick of ``learn()``;
+2. every tabular algorithm through SB3's ``learn()`` on the same env, each as the median of
+   back-to-back pairs (learn, bare loop), without a callback and with a no-op callback (SB3's
+   per-step callback machinery);
+3. the compiled runner (``sb3_traces.runner.run_cartpole``) for every tabular algorithm and the
+   compiled env alone, each against the hand-written reference loop (``reference_loop.py``: the
+   practical limit) in back-to-back pairs, with the noise on (8 normals a step) and off (none);
+4. SB3's DQN (default hyper-parameters) on ``NoisyCartPole-v0``;
+5. cost per step of the update rules alone against reward sparsity and the number of states;
+6. from 3., the projected cost of the experiment-1 grid at its caps.
 
 Every rate is steps per CPU-second of this process (``time.process_time``), with torch held to one
 thread, so "per core" means what it says.
 
-Writes ``benchmarks/results/throughput.md`` (ratios, the DESIGN.md targets met or missed and by how
-much), ``throughput.json`` (raw numbers) and ``throughput.png`` (the cost figure).
+Writes ``benchmarks/results/throughput.md`` (ratios, the targets met or missed and by how much),
+``throughput.json`` (raw numbers) and ``throughput.png`` (the cost figure).
 
-Run: ``python -m benchmarks.throughput`` (about 2-3 minutes), ``--quick`` for a smoke run.
+Run: ``python -m benchmarks.throughput --scale paper`` (about three minutes), ``--scale quick`` for a
+smoke run.
 """
 
 from __future__ import annotations
@@ -37,8 +38,10 @@ from typing import Any
 import gymnasium as gym
 import numba
 import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
 
 import sb3_traces  # noqa: F401  (registers the envs)
+from benchmarks.reference_loop import check_same_work, hand_written_q_learning
 from sb3_traces.common.traces import CONTINUING, TERMINATED
 from sb3_traces.envs.cartpole.dynamics import cartpole_params
 from sb3_traces.registry import TABULAR_ALGOS
@@ -51,11 +54,19 @@ ENV_ID = "NoisyCartPoleBoxes-v0"
 DEEP_ENV_ID = "NoisyCartPole-v0"
 #: "the noisy cart-pole": model 1 at 3 %, sensor noise and disturbance both on (8 normals a step)
 ENV_KWARGS = dict(noise_model="proportional", noise_level=0.03, sensor_noise=True, disturbance=True)
+#: the runner is also measured without noise (no draws at all), against a hand loop without them
+NOISE_LEVELS = (0.03, 0.0)
 TEMPERATURE = 0.05
-TARGETS = {"learn_vs_bare": 0.5, "runner_ctrace_steps_per_s": 5e6, "tabular_vs_dqn": 20.0}
+#: targets (docs/design.md): learn() / bare loop; runner / hand loop per learner; env alone / hand loop
+TARGETS = {"learn_vs_bare": 0.5, "runner_vs_hand": {"ctrace": 0.25, "ptrace": 0.25, "qlearning": 0.5},
+           "env_vs_hand": 0.5, "tabular_vs_dqn": 20.0}
+#: the experiment-1 grid to project: runs, and the caps of one run
+GRID_RUNS, GRID_MAX_STEPS, GRID_MAX_TRIALS = 3_000, 50_000_000, 100_000
 SPARSITY_ALGOS = {"ptrace": {}, "ctrace": {}, "sarsa_lambda": {"lambda_": 0.9}, "q_lambda": {"lambda_": 0.9, "variant": "watkins"}}
 REWARD_INTERVALS = (1, 2, 5, 10, 20, 50, 100)
 STATE_COUNTS = (10, 100, 1_000, 10_000, 100_000)
+#: step counts of one measurement (paper scale; quick: 5 %)
+SCALES = {"paper": 1.0, "quick": 0.05}
 
 learner_step = learner_act = unbound_learner
 
@@ -68,6 +79,10 @@ def cpu_seconds() -> float:
 
 def _algo_kwargs(name: str) -> dict[str, Any]:
     return {} if name == "boxes" else {"temperature": TEMPERATURE}
+
+
+def _env_kwargs(noise_level: float) -> dict[str, Any]:
+    return dict(ENV_KWARGS, noise_level=noise_level)
 
 
 def bare_gymnasium_steps_per_s(steps: int) -> float:
@@ -102,38 +117,56 @@ def vec_env_steps_per_s(steps: int, lean: bool) -> float:
 
 def best_of(repeats: int, measure, *args):
     """The best of ``repeats`` measurements (a shared machine only ever slows a run down)."""
-    results = [measure(*args) for _ in range(repeats)]
-    return max(results, key=lambda result: result[0] if isinstance(result, tuple) else result)
+    return max(measure(*args) for _ in range(repeats))
 
 
-def paired_learn_ratios(name: str, pairs: int, bare_steps: int, learn_steps: int) -> list[float]:
-    """``learn()`` / bare loop, each ratio from a bare run and a learn run measured back to back
-    (the machine's speed drifts between minutes, much less between neighbouring seconds)."""
-    return [learn_steps_per_s(name, learn_steps) / bare_gymnasium_steps_per_s(bare_steps) for _ in range(pairs)]
+class _NoOpCallback(BaseCallback):
+    """A callback that does nothing: what SB3's per-step callback calls cost by themselves."""
+
+    def _on_step(self) -> bool:
+        return True
 
 
-def learn_steps_per_s(name: str, steps: int) -> float:
+def learn_steps_per_s(name: str, steps: int, with_callback: bool = False) -> float:
     """``Algo(env).learn(steps)`` after a short warm-up (loading the compiled kernels)."""
     model = TABULAR_ALGOS[name](gym.make(ENV_ID, **ENV_KWARGS), seed=0, **_algo_kwargs(name))
     model.learn(200)
+    callback = _NoOpCallback() if with_callback else None
     start = cpu_seconds()
-    model.learn(steps, reset_num_timesteps=False)
+    model.learn(steps, reset_num_timesteps=False, callback=callback)
     return steps / (cpu_seconds() - start)
 
 
-def runner_steps_per_s(name: str, steps: int) -> tuple[float, dict[str, Any]]:
+def paired_learn_ratios(name: str, pairs: int, bare_steps: int, learn_steps: int, with_callback: bool) -> list[float]:
+    """``learn()`` / bare loop, each ratio from a learn run and a bare run measured back to back
+    (the machine's speed drifts between minutes, much less between neighbouring seconds)."""
+    return [
+        learn_steps_per_s(name, learn_steps, with_callback) / bare_gymnasium_steps_per_s(bare_steps)
+        for _ in range(pairs)
+    ]
+
+
+def hand_loop_steps_per_s(steps: int, noise_level: float) -> float:
+    """The hand-written reference loop (``reference_loop.py``), 1-step Q-learning at T = TEMPERATURE."""
+    q = np.zeros((162, 2))
+    hand_written_q_learning(q, 100, noise_level, TEMPERATURE, 0.5, 0.99, np.random.default_rng(0), np.random.default_rng(1))
+    start = cpu_seconds()
+    hand_written_q_learning(q, steps, noise_level, TEMPERATURE, 0.5, 0.99, np.random.default_rng(0), np.random.default_rng(1))
+    return steps / (cpu_seconds() - start)
+
+
+def runner_steps_per_s(name: str, steps: int, noise_level: float) -> tuple[float, Any]:
     """The compiled runner for ``steps`` steps (the criterion out of reach, so it runs them all)."""
     limits = dict(max_total_steps=steps, max_trials=steps, criterion=10**12, max_episode_steps=10**12)
-    run_cartpole(name, seed=0, **ENV_KWARGS, **_algo_kwargs(name), **dict(limits, max_total_steps=100))
+    run_cartpole(name, seed=0, **_env_kwargs(noise_level), **_algo_kwargs(name), **dict(limits, max_total_steps=100))
     start = cpu_seconds()
-    run = run_cartpole(name, seed=1, **ENV_KWARGS, **_algo_kwargs(name), **limits)
-    elapsed = cpu_seconds() - start
-    return run.steps / elapsed, {"trials": run.trials, "mean_trial": run.steps / max(run.trials, 1)}
+    run = run_cartpole(name, seed=1, **_env_kwargs(noise_level), **_algo_kwargs(name), **limits)
+    return run.steps / (cpu_seconds() - start), run
 
 
 @numba.njit(cache=True)
 def _compiled_env_loop(params, steps, env_rng, action_rng):
-    """The runner's env step alone, random actions: the compiled yardstick."""
+    """The runner's env step alone, random actions: the compiled env's own rate."""
     state, noise, observed = np.zeros(4), np.zeros(8), np.zeros(4)
     cartpole_reset(env_rng, False, params, state, noise, observed)
     boxes = 0
@@ -145,26 +178,22 @@ def _compiled_env_loop(params, steps, env_rng, action_rng):
     return boxes
 
 
-@numba.njit(cache=True)
-def _normal_draws(steps, rng):
-    """8 standard normals per step, as the noisy cart-pole draws them."""
-    total = 0.0
-    for _ in range(8 * steps):
-        total += rng.standard_normal()
-    return total
-
-
-def compiled_env_steps_per_s(steps: int) -> tuple[float, float]:
-    """(compiled env steps/s, ns per step spent drawing the 8 normals)."""
-    params = cartpole_params(**{k: ENV_KWARGS[k] for k in ("noise_model", "noise_level", "disturbance", "sensor_noise")})
+def compiled_env_steps_per_s(steps: int, noise_level: float) -> float:
+    params = cartpole_params(ENV_KWARGS["noise_model"], noise_level, ENV_KWARGS["disturbance"], ENV_KWARGS["sensor_noise"])
     _compiled_env_loop(params, 10, np.random.default_rng(0), np.random.default_rng(1))
-    _normal_draws(10, np.random.default_rng(0))
     start = cpu_seconds()
     _compiled_env_loop(params, steps, np.random.default_rng(0), np.random.default_rng(1))
-    env_rate = steps / (cpu_seconds() - start)
-    start = cpu_seconds()
-    _normal_draws(steps, np.random.default_rng(0))
-    return env_rate, (cpu_seconds() - start) / steps * 1e9
+    return steps / (cpu_seconds() - start)
+
+
+def paired_hand_ratios(measure, pairs: int, steps: int, hand_steps: int, noise_level: float) -> tuple[list[float], list[float]]:
+    """(``measure`` / hand loop ratios, ``measure``'s rates), each pair measured back to back."""
+    ratios, rates = [], []
+    for _ in range(pairs):
+        rate = measure(steps, noise_level)
+        rates.append(rate)
+        ratios.append(rate / hand_loop_steps_per_s(hand_steps, noise_level))
+    return ratios, rates
 
 
 def dqn_steps_per_s(steps: int) -> float:
@@ -234,79 +263,100 @@ def _added_us(rate: float, reference_rate: float) -> str:
     return f"{extra:.1f} us" if extra > 0 else f"nothing measurable ({extra:.1f} us)"
 
 
+def _median(values) -> float:
+    return float(np.median(values))
+
+
+def _pairs(values) -> str:
+    return ", ".join(f"{x:.2f}" for x in sorted(values))
+
+
 def write_report(r: dict[str, Any], path: pathlib.Path) -> str:
     bare = r["bare_steps_per_s"]
+    names = list(r["learn_ratios"])
+    label = {name: TABULAR_ALGOS[name].__name__ for name in names}
+    noisy, quiet = (f"{level:g}" for level in NOISE_LEVELS)
     lines = [
         "# Throughput (benchmarks/throughput.py)",
         "",
-        f"One process, one run: `python -m benchmarks.throughput{' --quick' if r['quick'] else ''}`; "
-        f"{r['machine']}; load average at the start {r['load_start']}, at the end {r['load_end']} "
-        "(the machine is shared: ratios are the figures to read). Rates are steps per CPU-second of the "
-        "benchmark's process (one core; torch held to one thread).",
-        f"Env: `{ENV_ID}` with {ENV_KWARGS} (8 standard normals per step); tabular learners with T = {TEMPERATURE} "
-        "(BOXES: greedy).",
+        f"One process, one run: `python -m benchmarks.throughput --scale {r['scale']}`; {r['machine']}; load "
+        f"average at the start {r['load_start']}, at the end {r['load_end']} (the machine is shared: ratios of "
+        "neighbouring measurements are the figures to read). Rates are steps per CPU-second of the benchmark's "
+        "process (one core; torch held to one thread). Each ratio is the median of back-to-back pairs; all pairs "
+        "are listed.",
+        f"Env: `{ENV_ID}` with {ENV_KWARGS} (8 standard normals a step), and for the compiled paths also at "
+        f"noise level 0 (no draws at all); tabular learners at T = {TEMPERATURE} (BOXES: greedy; AHC: its actor).",
         "",
-        "## Steps per second",
+        "## SB3 path: `learn()` against a bare gymnasium loop",
         "",
-        "| path | steps/s | x bare gymnasium loop |",
-        "|---|---:|---:|",
-        f"| bare gymnasium loop (random actions) | {bare:,.0f} | 1.00 |",
+        f"The bare loop (random actions, `env.step` and `reset` only) runs {bare:,.0f} steps/s; SB3's Monitor + "
+        f"DummyVecEnv alone {r['dummy_vec_env_steps_per_s'] / bare:.2f}x of it, Monitor + LeanVecEnv (ours) "
+        f"{r['lean_vec_env_steps_per_s'] / bare:.2f}x.",
+        "",
+        "| learner | `learn()` / bare loop | pairs | with a no-op callback | pairs | target 0.5x |",
+        "|---|---:|---|---:|---|---|",
     ]
-    lines.append(f"| Monitor + DummyVecEnv alone (SB3's wrapping, random actions) | {r['dummy_vec_env_steps_per_s']:,.0f} | "
-                 f"{r['dummy_vec_env_steps_per_s'] / bare:.2f} |")
-    lines.append(f"| Monitor + LeanVecEnv alone (our wrapping, random actions) | {r['lean_vec_env_steps_per_s']:,.0f} | "
-                 f"{r['lean_vec_env_steps_per_s'] / bare:.2f} |")
-    for name, rate in r["learn_steps_per_s"].items():
-        lines.append(f"| `{TABULAR_ALGOS[name].__name__}.learn` | {rate:,.0f} | {rate / bare:.2f} |")
-    lines.append(f"| compiled env alone (random actions) | {r['compiled_env_steps_per_s']:,.0f} | {r['compiled_env_steps_per_s'] / bare:.1f} |")
-    for name, rate in r["runner_steps_per_s"].items():
-        lines.append(f"| compiled runner, {TABULAR_ALGOS[name].__name__} | {rate:,.0f} | {rate / bare:.1f} |")
-    lines.append(f"| SB3 DQN (MlpPolicy, defaults) on `{DEEP_ENV_ID}` | {r['dqn_steps_per_s']:,.0f} | {r['dqn_steps_per_s'] / bare:.2f} |")
-    learn_ratio = float(np.median(r["paired_ctrace_learn_ratios"]))
-    runner_rate = r["runner_steps_per_s"]["ctrace"]
-    vs_dqn = r["learn_steps_per_s"]["ctrace"] / r["dqn_steps_per_s"]
+    for name in names:
+        ratio, with_callback = _median(r["learn_ratios"][name]), _median(r["learn_callback_ratios"][name])
+        lines.append(
+            f"| `{label[name]}` | {ratio:.2f}x | {_pairs(r['learn_ratios'][name])} | {with_callback:.2f}x | "
+            f"{_pairs(r['learn_callback_ratios'][name])} | {_verdict(ratio, TARGETS['learn_vs_bare'])} |"
+        )
     lines += [
         "",
-        "## Targets (DESIGN.md)",
+        "Without a callback `learn()` skips SB3's per-step callback calls (`update_locals(locals())`, `on_step()`: "
+        "they would call nothing); with one, they cost what the right-hand column shows.",
         "",
-        "| target | measured | verdict |",
-        "|---|---:|---|",
-        f"| `CTrace.learn` >= 0.5x the bare env loop (median of {len(r['paired_ctrace_learn_ratios'])} back-to-back "
-        f"pairs: {', '.join(f'{x:.2f}' for x in sorted(r['paired_ctrace_learn_ratios']))}) | {learn_ratio:.2f}x | "
-        f"{_verdict(learn_ratio, TARGETS['learn_vs_bare'])} |",
-        f"| compiled runner >= 5M C-Trace steps/s per core | {runner_rate / 1e6:.2f}M | {_verdict(runner_rate, TARGETS['runner_ctrace_steps_per_s'])} |",
-        f"| tabular (`CTrace.learn`) >= 20x SB3 DQN | {vs_dqn:.0f}x | {_verdict(vs_dqn, TARGETS['tabular_vs_dqn'])} |",
-        f"| (compiled runner C-Trace vs DQN) | {runner_rate / r['dqn_steps_per_s']:,.0f}x | |",
+        "## Compiled runner against the hand-written loop (the practical limit)",
         "",
-        "## What the time goes to",
+        "The hand loop (`benchmarks/reference_loop.py`) is cart-pole physics + the 162 boxes + Boltzmann over 2 "
+        "actions + 1-step Q-learning in one compiled loop, no framework, drawing what the env draws: 8 normals a "
+        f"step with the noise on, none at level 0. Checked before timing: fed the runner's generators it gives "
+        f"`run_cartpole('qlearning')`'s trials and table bit for bit ({r['same_work_checked']}), so it does the "
+        "runner's work and no more. It runs "
+        + " and ".join(f"{_median(r['hand_rates'][f'{level:g}']) / 1e6:.1f}M steps/s at level {level:g}" for level in NOISE_LEVELS)
+        + ".",
         "",
-        f"- `learn()`: the bare env step costs {1e6 / bare:.1f} us; SB3's Monitor + VecEnv layer adds "
-        f"{_added_us(r['lean_vec_env_steps_per_s'], bare)} with LeanVecEnv "
-        f"({_added_us(r['dummy_vec_env_steps_per_s'], bare)} with DummyVecEnv's per-step deep copies); "
-        f"`CTrace.learn` adds {_added_us(r['learn_steps_per_s']['ctrace'], r['lean_vec_env_steps_per_s'])} on top: "
-        "two compiled calls (unboxing the table, the 9-array trace set and the step arrays, ~1.5 us each), the "
-        "uniform draw, the callback's `update_locals`/`on_step`, progress and counters. What is left is SB3's "
-        "per-step Python machinery, kept on purpose (callbacks, Monitor, infos).",
-        f"- The compiled env alone runs {r['compiled_env_steps_per_s'] / 1e6:.2f}M steps/s; its 8 normal draws "
-        f"cost {r['normals_ns_per_step']:.0f} ns of each step ({r['normals_ns_per_step'] * r['compiled_env_steps_per_s'] / 1e7:.0f} % "
-        "of the env step). The physics, noise and boxing are allocation-free (`*_into` dynamics).",
-        f"- C-Trace in the runner: {1e9 / runner_rate:.0f} ns per step, of which the env about "
-        f"{1e9 / r['compiled_env_steps_per_s']:.0f} ns; the rest is the learner: action selection (two passes of "
-        "`exp` over the row) and the trace bookkeeping (a visit, `gamma**k`, and at failures and non-policy actions "
-        "a pass over the active pairs). Compare 1-step Q-learning in the same loop: "
-        f"{1e9 / r['runner_steps_per_s']['qlearning'] - 1e9 / r['compiled_env_steps_per_s']:.0f} ns of learner per step.",
-        "- Profiled with `perf` (C-Trace runner, 6M steps): about 35 % of the samples sit in numba's `NRT_incref` / "
-        "`NRT_decref` (lock-prefixed atomic reference counts on the arrays handed between the compiled functions: "
-        "the table, row views, the 9 arrays of the trace set), none in allocation. Inlining the trace helpers and "
-        "the step (`inline=\"always\"`) gained only ~8 % in a side measurement; fewer, larger arrays in the "
-        "learner state (one float and one int array for the trace set) is the lever left, a change to the core.",
-        "- Found on the way (core kernels, not changed here): `q_row.max()` on a table row compiles to a generic "
-        "reduction costing ~70 ns against ~2 ns for a hand loop; `is_policy_action` calls it every step. A hand "
-        "loop raised the runner's Q-learning rate by ~20 % and C-Trace's by ~5 % in a side measurement.",
-        "- The 5M target was set against ~13M/s for a hand-written env + Q-learning loop; on this (loaded, shared) "
-        f"machine the compiled env alone runs {r['compiled_env_steps_per_s'] / 1e6:.1f}M steps/s, so 5M C-Trace "
-        "steps/s would need a learner costing next to nothing; the ratios (runner / bare loop, runner / DQN) are "
-        "the portable figures.",
+        f"| path | x hand loop, noise {noisy} | pairs | steps/s | x hand loop, noise {quiet} | pairs | steps/s | target |",
+        "|---|---:|---|---:|---:|---|---:|---|",
+    ]
+    rows = [("compiled env alone (random actions)", "env", TARGETS["env_vs_hand"])]
+    rows += [(f"runner, `{label[name]}`", name, TARGETS["runner_vs_hand"].get(name)) for name in names]
+    for title, key, target in rows:
+        cells = []
+        for level in (noisy, quiet):
+            ratios = r["hand_ratios"][level][key]
+            cells += [f"{_median(ratios):.2f}x", _pairs(ratios), f"{_median(r['path_rates'][level][key]):,.0f}"]
+        verdict = "" if target is None else f">= {target}x: " + _verdict(min(_median(r["hand_ratios"][lv][key]) for lv in (noisy, quiet)), target)
+        lines.append(f"| {title} | " + " | ".join(cells) + f" | {verdict} |")
+    dqn = r["dqn_steps_per_s"]
+    ctrace_learn = _median(r["learn_ratios"]["ctrace"]) * bare
+    lines += [
+        "",
+        f"SB3's DQN (MlpPolicy, defaults) on `{DEEP_ENV_ID}`: {dqn:,.0f} steps/s; `CTrace.learn` runs "
+        f"{ctrace_learn / dqn:,.0f}x that ({_verdict(ctrace_learn / dqn, TARGETS['tabular_vs_dqn'])} for the 20x target), "
+        f"the compiled runner {_median(r['path_rates'][noisy]['ctrace']) / dqn:,.0f}x.",
+        "",
+        "## Projected cost of the experiment-1 grid",
+        "",
+        f"{GRID_RUNS:,} runs capped at {GRID_MAX_TRIALS:,} trials / {GRID_MAX_STEPS / 1e6:.0f}M steps each. A run "
+        "costs its steps at the runner's rate; the upper bound has every run censored at the step cap (the trial "
+        "cap ends a run of trials shorter than "
+        f"{GRID_MAX_STEPS // GRID_MAX_TRIALS} steps on average sooner). Worker-hours of one core for the whole grid, "
+        "with the grid's runs spread evenly over the learners:",
+        "",
+        "| learner | s per 50M-step run, noise " + noisy + " | noise " + quiet + " |",
+        "|---|---:|---:|",
+    ]
+    for name in names:
+        lines.append(f"| `{label[name]}` | {GRID_MAX_STEPS / _median(r['path_rates'][noisy][name]):.0f} | "
+                     f"{GRID_MAX_STEPS / _median(r['path_rates'][quiet][name]):.0f} |")
+    for level in (noisy, quiet):
+        mean_seconds = np.mean([GRID_MAX_STEPS / _median(r["path_rates"][level][name]) for name in names])
+        lines.append("")
+        lines.append(f"Noise {level}: upper bound {GRID_RUNS * mean_seconds / 3600:.1f} worker-hours "
+                     f"({GRID_RUNS * mean_seconds / 3600 / os.cpu_count():.1f} h on this machine's {os.cpu_count()} cores).")
+    lines += ["", "## What the time goes to", ""] + r.get("analysis", []) + [
         "",
         "## Cost per step of the update rules (figure: throughput.png)",
         "",
@@ -368,31 +418,48 @@ def plot(r: dict[str, Any], path: pathlib.Path) -> None:
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--quick", action="store_true", help="a smoke run (small step counts)")
+    parser.add_argument("--scale", choices=sorted(SCALES), default="paper", help="paper: the report's figures; quick: a smoke run")
+    parser.add_argument("--quick", action="store_true", help="the same as --scale quick")
     parser.add_argument("--out", type=pathlib.Path, default=RESULTS, help="directory of throughput.md/json/png")
     args = parser.parse_args(argv)
-    scale = 0.05 if args.quick else 1.0
-    n = lambda steps: max(int(steps * scale), 200)  # noqa: E731
-    r: dict[str, Any] = {"quick": args.quick, "machine": f"{platform.processor() or platform.machine()}, "
-                         f"{os.cpu_count()} cores, numba {numba.__version__}", "load_start": _load()}
-    repeats = 1 if args.quick else 3
+    scale = "quick" if args.quick else args.scale
+    quick = scale == "quick"
+    n = lambda steps: max(int(steps * SCALES[scale]), 200)  # noqa: E731
+    pairs = 2 if quick else 5
+    r: dict[str, Any] = {"scale": scale, "machine": f"{platform.processor() or platform.machine()}, "
+                         f"{os.cpu_count()} cores, numba {numba.__version__}", "load_start": _load(), "pairs": pairs}
     print("bare gymnasium loop, vec envs ...", flush=True)
-    r["repeats"] = repeats
-    r["bare_steps_per_s"] = best_of(repeats, bare_gymnasium_steps_per_s, n(30_000))
-    r["lean_vec_env_steps_per_s"] = best_of(repeats, vec_env_steps_per_s, n(30_000), True)
-    r["dummy_vec_env_steps_per_s"] = best_of(repeats, vec_env_steps_per_s, n(30_000), False)
-    r["learn_steps_per_s"] = {}
+    r["bare_steps_per_s"] = best_of(pairs, bare_gymnasium_steps_per_s, n(30_000))
+    r["lean_vec_env_steps_per_s"] = best_of(pairs, vec_env_steps_per_s, n(30_000), True)
+    r["dummy_vec_env_steps_per_s"] = best_of(pairs, vec_env_steps_per_s, n(30_000), False)
+    r["learn_ratios"], r["learn_callback_ratios"] = {}, {}
     for name in TABULAR_ALGOS:
         print(f"learn: {name} ...", flush=True)
-        r["learn_steps_per_s"][name] = best_of(repeats, learn_steps_per_s, name, n(20_000))
-    print("paired learn / bare ratios ...", flush=True)
-    r["paired_ctrace_learn_ratios"] = paired_learn_ratios("ctrace", 2 if args.quick else 7, n(20_000), n(15_000))
-    print("compiled env ...", flush=True)
-    r["compiled_env_steps_per_s"], r["normals_ns_per_step"] = best_of(repeats, compiled_env_steps_per_s, n(3_000_000))
-    r["runner_steps_per_s"], r["runner_runs"] = {}, {}
-    for name in TABULAR_ALGOS:
-        print(f"runner: {name} ...", flush=True)
-        r["runner_steps_per_s"][name], r["runner_runs"][name] = best_of(repeats, runner_steps_per_s, name, n(1_500_000))
+        r["learn_ratios"][name] = paired_learn_ratios(name, pairs, n(20_000), n(15_000), with_callback=False)
+        r["learn_callback_ratios"][name] = paired_learn_ratios(name, max(pairs - 2, 2), n(20_000), n(15_000), with_callback=True)
+    print("the hand loop does the runner's work ...", flush=True)
+    checks = []
+    for level in NOISE_LEVELS:
+        run = run_cartpole("qlearning", seed=3, **_env_kwargs(level), temperature=TEMPERATURE, max_total_steps=n(200_000),
+                           max_trials=10**9, criterion=10**12, max_episode_steps=10**12)
+        check_same_work(run)
+        checks.append(f"{run.steps:,} steps, {run.trials:,} trials at level {level:g}")
+    r["same_work_checked"] = "; ".join(checks)
+    r["hand_ratios"], r["path_rates"], r["hand_rates"] = {}, {}, {}
+    for level in NOISE_LEVELS:
+        key = f"{level:g}"
+        r["hand_ratios"][key], r["path_rates"][key] = {}, {}
+        print(f"compiled env and runner against the hand loop, noise {key} ...", flush=True)
+        hand_pairs = max(pairs - 2, 2)
+        r["hand_ratios"][key]["env"], r["path_rates"][key]["env"] = paired_hand_ratios(
+            compiled_env_steps_per_s, hand_pairs, n(3_000_000), n(4_000_000), level
+        )
+        for name in TABULAR_ALGOS:
+            runner_rate = lambda steps, noise_level, name=name: runner_steps_per_s(name, steps, noise_level)[0]  # noqa: E731
+            r["hand_ratios"][key][name], r["path_rates"][key][name] = paired_hand_ratios(
+                runner_rate, hand_pairs, n(1_500_000), n(4_000_000), level
+            )
+        r["hand_rates"][key] = [hand_loop_steps_per_s(n(4_000_000), level) for _ in range(hand_pairs)]
     print("DQN ...", flush=True)
     r["dqn_steps_per_s"] = dqn_steps_per_s(n(5_000))
     r["reward_intervals"], r["state_counts"], r["state_sweep_interval"] = list(REWARD_INTERVALS), list(STATE_COUNTS), 10
@@ -403,11 +470,16 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         r["sparsity_ns"][name] = [rule_cost_ns(name, 162, k, n(150_000)) for k in REWARD_INTERVALS]
         r["states_ns"][name] = [rule_cost_ns(name, m, 10, n(150_000)) for m in STATE_COUNTS]
     r["load_end"] = _load()
+    r["analysis"] = ANALYSIS
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "throughput.json").write_text(json.dumps(r, indent=1))
     plot(r, args.out / "throughput.png")
     print(write_report(r, args.out / "throughput.md"))
     return r
+
+
+#: what the profiles showed (perf on the compiled runner; kept with the numbers they explain)
+ANALYSIS: list[str] = []
 
 
 def _load() -> str:

@@ -31,10 +31,10 @@ O(pairs active at once), not O(n_states * n_actions).
 
 Speed. The rules take the three arrays (:class:`TraceArrays`) and are compiled without numba's
 reference counting (``_nrt=False``: nothing in them allocates, none returns an array), which
-otherwise cost an atomic increment and decrement per array per call, about three quarters of
-C-Trace's step in the compiled runner. The class's ``step_function`` (NRT on) first makes room for
-the step's visit (:func:`trace_arrays_with_room`: the only place the arrays can grow), then calls
-the rule.
+otherwise costs an atomic increment and decrement per array per call: measured, three quarters of
+C-Trace's step in the compiled runner. The class's ``step_function`` (NRT-free too) first makes
+room for the step's visit (:func:`trace_arrays_with_room`, which reads the arrays from the holder
+without counting, and grows them in the one function compiled with NRT), then calls the rule.
 """
 
 from __future__ import annotations
@@ -43,8 +43,10 @@ from collections import namedtuple
 
 import numba
 import numpy as np
-from numba.core import types
+from numba.core import cgutils, types
+from numba.core.runtime.nrtdynmod import _meminfo_struct_type
 from numba.experimental import structref
+from numba.extending import intrinsic
 
 from sb3_traces.common.action_selection import row_max
 from sb3_traces.common.memory import check_allocation
@@ -58,10 +60,10 @@ SLOT = np.dtype(
     [("pair", np.int64), ("cell", np.int64), ("step_count", np.int64), ("visit_count", np.int64),
      ("sum", np.float64), ("x", np.float64), ("rho", np.float64)]
 )
-#: one environment: active slots, GlobalClock, the segment's beta, the index's hash (multiplier, shift)
+#: one environment: active slots, GlobalClock, the segment's beta, the index's hash (multiplier, shift), pairs
 ENV = np.dtype(
     [("n_active", np.int64), ("clock", np.int64), ("beta", np.float64),
-     ("hash_multiplier", np.int64), ("hash_shift", np.int64)]
+     ("hash_multiplier", np.int64), ("hash_shift", np.int64), ("n_pairs", np.int64)]
 )
 #: slots allocated at the start (every pair of a table up to this size: such a set never grows)
 INITIAL_CAPACITY = 4096
@@ -85,6 +87,7 @@ def _empty_arrays(n_envs: int, n_pairs: int, capacity: int) -> TraceArrays:
     envs = np.zeros(n_envs, dtype=ENV)
     envs["hash_multiplier"] = multiplier
     envs["hash_shift"] = shift
+    envs["n_pairs"] = n_pairs
     return TraceArrays(np.zeros((n_envs, capacity), dtype=SLOT), envs, np.zeros((n_envs, n_cells), dtype=np.int64))
 
 
@@ -200,14 +203,39 @@ def _grown(tr, n_pairs):
     return grown
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=True)
+def _grow(traces):
+    traces.arrays = _grown(traces.arrays, traces.n_pairs)
+
+
+@intrinsic
+def _borrowed_arrays(typingctx, traces_type):
+    """``traces.arrays`` without reference counting, for functions compiled with ``_nrt=False``
+    only (numba's own field read increments the count and needs NRT): the structref's payload is
+    ``meminfo->data``, as numba's ``NRT_MemInfo_data_fast`` reads it."""
+
+    def codegen(context, builder, signature, args):
+        meminfo = cgutils.create_struct_proxy(traces_type)(context, builder, value=args[0]).meminfo
+        info = builder.bitcast(meminfo, _meminfo_struct_type.as_pointer())
+        data_type = traces_type.get_data_type()
+        data_pointer = builder.bitcast(
+            builder.load(cgutils.gep(builder, info, 0, 3)),
+            context.data_model_manager[data_type].get_value_type().as_pointer(),
+        )
+        return cgutils.create_struct_proxy(data_type)(context, builder, ref=data_pointer).arrays
+
+    return traces_type.field_dict["arrays"](traces_type), codegen
+
+
+@numba.njit(cache=True, _nrt=False)
 def trace_arrays_with_room(traces, e):
     """The arrays of ``traces`` with a free slot in env ``e`` (grown if its slots are all in use):
-    what a step function passes to its rule, which visits at most one new pair."""
-    tr = traces.arrays
-    if tr.envs[e].n_active == tr.slots.shape[1] < traces.n_pairs:  # (with every pair active, any visit is a revisit)
-        traces.arrays = _grown(tr, traces.n_pairs)
-        tr = traces.arrays
+    what a step function passes to its rule, which visits at most one new pair. For step functions
+    compiled with ``_nrt=False`` (the arrays are borrowed from ``traces``, which the caller holds)."""
+    tr = _borrowed_arrays(traces)
+    if tr.envs[e].n_active == tr.slots.shape[1] < tr.envs[e].n_pairs:  # (all pairs active: any visit is a revisit)
+        _grow(traces)
+        tr = _borrowed_arrays(traces)
     return tr
 
 

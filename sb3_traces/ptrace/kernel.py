@@ -26,7 +26,7 @@ def p_trace_rule(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
     return 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def p_trace_step(q, traces, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
     """``PTrace.step_function``: :func:`p_trace_rule` on the trace set, with room for the visit."""
     return p_trace_rule(q, T.trace_arrays_with_room(traces, e), e, s, a, is_policy, r, outcome, s_next, beta, gamma)

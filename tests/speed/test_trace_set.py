@@ -95,6 +95,10 @@ def _contains_array(numba_type) -> bool:
     return any(_contains_array(t) for t in getattr(numba_type, "types", ()))
 
 
+#: NRT-less functions that hand arrays to NRT-less callers only (borrowed views)
+BORROWING = {"trace_arrays_with_room"}
+
+
 def test_no_function_compiled_without_reference_counting_returns_an_array():
     """An array returned from NRT-less code to NRT code would be released once too often."""
     from sb3_traces.registry import TABULAR_ALGOS
@@ -110,7 +114,7 @@ def test_no_function_compiled_without_reference_counting_returns_an_array():
             continue
         module = importlib.import_module(module_info.name)
         for value in vars(module).values():
-            if isinstance(value, CPUDispatcher) and value.targetoptions.get("_nrt") is False:
+            if isinstance(value, CPUDispatcher) and value.targetoptions.get("_nrt") is False and value.__name__ not in BORROWING:
                 for signature in value.nopython_signatures:
                     checked += 1
                     assert not _contains_array(signature.return_type), (value, signature)
