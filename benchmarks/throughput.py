@@ -352,11 +352,19 @@ def write_report(r: dict[str, Any], path: pathlib.Path) -> str:
         lines.append(f"| `{label[name]}` | {GRID_MAX_STEPS / _median(r['path_rates'][noisy][name]):.0f} | "
                      f"{GRID_MAX_STEPS / _median(r['path_rates'][quiet][name]):.0f} |")
     for level in (noisy, quiet):
-        mean_seconds = np.mean([GRID_MAX_STEPS / _median(r["path_rates"][level][name]) for name in names])
-        lines.append("")
-        lines.append(f"Noise {level}: upper bound {GRID_RUNS * mean_seconds / 3600:.1f} worker-hours "
-                     f"({GRID_RUNS * mean_seconds / 3600 / os.cpu_count():.1f} h on this machine's {os.cpu_count()} cores).")
-    lines += ["", "## What the time goes to", ""] + r.get("analysis", []) + [
+        seconds = {name: GRID_MAX_STEPS / _median(r["path_rates"][level][name]) for name in names}
+        mean_seconds = float(np.mean(list(seconds.values())))
+        mean_rate = GRID_MAX_STEPS / mean_seconds
+        lines += ["", (
+            f"Noise {level}: upper bound {GRID_RUNS * mean_seconds / 3600:.1f} worker-hours "
+            f"({GRID_RUNS * mean_seconds / 3600 / os.cpu_count():.1f} h on this machine's {os.cpu_count()} cores), "
+            f"AHC {seconds['ahc'] / mean_seconds / len(names):.0%} of it. One worker-hour holds the grid if its runs "
+            f"average at most {3600 / GRID_RUNS * mean_rate / 1e6:.1f}M steps (the learners' mean rate "
+            f"{mean_rate / 1e6:.1f}M steps/s): runs that reach the criterion early cost little, censored ones the cap."
+        )]
+    lines += ["", "The grid's target (one worker-hour at these caps) is therefore met only if most runs stop well "
+              "before the step cap; the runs' lengths are the experiment's own result, not known here."]
+    lines += ["", "## What the time goes to", ""] + analysis(r) + [
         "",
         "## Cost per step of the update rules (figure: throughput.png)",
         "",
@@ -470,7 +478,6 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         r["sparsity_ns"][name] = [rule_cost_ns(name, 162, k, n(150_000)) for k in REWARD_INTERVALS]
         r["states_ns"][name] = [rule_cost_ns(name, m, 10, n(150_000)) for m in STATE_COUNTS]
     r["load_end"] = _load()
-    r["analysis"] = ANALYSIS
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "throughput.json").write_text(json.dumps(r, indent=1))
     plot(r, args.out / "throughput.png")
@@ -478,8 +485,50 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     return r
 
 
-#: what the profiles showed (perf on the compiled runner; kept with the numbers they explain)
-ANALYSIS: list[str] = []
+def analysis(r: dict[str, Any]) -> list[str]:
+    """What the time goes to: differences of this run's rates, and what perf showed (measured
+    separately, on the same machine, with the commands named)."""
+    noisy, quiet = (f"{level:g}" for level in NOISE_LEVELS)
+    ns = {level: {key: 1e9 / _median(rates) for key, rates in r["path_rates"][level].items()} for level in (noisy, quiet)}
+    hand = {level: 1e9 / _median(r["hand_rates"][level]) for level in (noisy, quiet)}
+    bare_us = 1e6 / r["bare_steps_per_s"]
+    learn_us = {name: bare_us / _median(ratios) for name, ratios in r["learn_ratios"].items()}
+    callback_us = {name: bare_us / _median(ratios) for name, ratios in r["learn_callback_ratios"].items()}
+    return [
+        f"- The hand loop takes {hand[noisy]:.0f} ns a step with the noise on and {hand[quiet]:.0f} ns without: the "
+        f"8 normals cost {(hand[noisy] - hand[quiet]) / 8:.1f} ns each. They are drawn one by one where they are used, "
+        "in the env's order; a block of draws would cost the same per draw in compiled code and change nothing else.",
+        f"- The runner's QLearning takes {ns[noisy]['qlearning']:.0f} ns ({ns[quiet]['qlearning']:.0f} ns without noise): "
+        f"{ns[noisy]['qlearning'] - hand[noisy]:.0f} ns over the hand loop for the framework (the generic act function "
+        "with its mode and policy flag, the learner's step behind a function boundary, the env's parameter array, the "
+        "run's counters and trial records). C-Trace takes "
+        f"{ns[noisy]['ctrace'] - ns[noisy]['qlearning']:.0f} ns more than QLearning ({ns[quiet]['ctrace'] - ns[quiet]['qlearning']:.0f} ns "
+        "without noise, where trials and segments are longer): its trace bookkeeping, a visit every step (index lookup, "
+        "gamma^k at a revisit) and a pass over the active pairs at every non-policy action and failure.",
+        "- Reference counting, before and after (perf, `perf record` of a process running the C-Trace runner for 4-8M "
+        "steps; samples attributed to numba's `NRT_incref`/`NRT_decref` by their addresses in that process): before, "
+        "36 % of all samples and about three quarters of the compiled code's were in those two functions (every call "
+        "of a trace helper incremented and decremented each of the nine arrays of the old trace set, each table row "
+        "view, each env work array: 9-10 pairs of atomic operations per call in the generated IR). Now no sample "
+        "falls in them: the rules, the action selection, the env step and the trace step functions are compiled "
+        "without NRT (`_nrt=False`); only the trace set's growth and the run's set-up use it.",
+        f"- AHC is the slowest in the runner ({ns[quiet]['ahc'] / 1000:.1f} us a step without noise): like pole.c, which "
+        "updates all 162 boxes every step, it updates every box with a trace every step, and without noise its trials "
+        "are long enough for its traces to cover most boxes: the largest share of the grid's upper bound above.",
+        f"- `learn()`: the bare env step costs {bare_us:.1f} us; Monitor + LeanVecEnv add "
+        f"{1e6 / r['lean_vec_env_steps_per_s'] - bare_us:.1f} us; `CTrace.learn` adds "
+        f"{learn_us['ctrace'] - 1e6 / r['lean_vec_env_steps_per_s']:.1f} us on top: two compiled calls (each converts "
+        "one `LearnLoop` object and a few scalars: the table, learner state, generator and buffers travel inside it), the "
+        "action copy handed to the VecEnv, SB3's counters. SB3's per-step callback calls (with any callback) add "
+        f"{callback_us['ctrace'] - learn_us['ctrace']:.1f} us, mostly `update_locals(locals())`. SARSA(lambda) and "
+        f"Q(lambda) do O(active traces) work every step ({learn_us['sarsa_lambda'] - learn_us['ctrace']:.1f} and "
+        f"{learn_us['q_lambda'] - learn_us['ctrace']:.1f} us more than C-Trace here): with a callback they fall just "
+        "under 0.5x.",
+        "- Before these changes (measured in one process on the same machine, commit c1bdd62): hand loop 13.4-13.6M "
+        "steps/s with the noise on; runner QLearning 4.0M (0.30x), P-Trace 1.6M (0.12x), C-Trace 1.4M (0.10x), "
+        "compiled env alone 5.5M (0.41x); `learn()` 0.36x (SarsaLambda) to 0.44x (QLearning) of the bare loop, "
+        "C-Trace 0.41x.",
+    ]
 
 
 def _load() -> str:
