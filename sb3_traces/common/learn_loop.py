@@ -49,7 +49,7 @@ class LearnLoop(structref.StructRefProxy):
     :param table: the policy's ``learning_table``
     :param learner_state: the algorithm's learner state
     :param rng: the learner's generator (driven in place, as numpy would)
-    :param states: the current table rows, one per env (int64)
+    :param states: the current table rows, one per env (copied)
     :param stats: the log counters (float64[4]: non-policy actions, actions, updates, active pairs)
     :param n_states: rows of the table (the range check of the next states)
     :param mode: the exploration mode
@@ -59,7 +59,7 @@ class LearnLoop(structref.StructRefProxy):
     def __new__(cls, table, learner_state, rng, states, stats, n_states, mode, gamma):
         n_envs = states.shape[0]
         return _new_learn_loop(
-            table, learner_state, rng, np.ascontiguousarray(states, dtype=np.int64), np.zeros(n_envs, dtype=np.int64),
+            table, learner_state, rng, np.array(states, dtype=np.int64), np.zeros(n_envs, dtype=np.int64),
             np.zeros(n_envs, dtype=np.bool_), stats, int(n_states), int(mode), float(gamma),
         )
 

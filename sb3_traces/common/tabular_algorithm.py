@@ -22,7 +22,6 @@ from stable_baselines3.common.callbacks import BaseCallback, ConvertCallback
 from stable_baselines3.common.env_util import is_wrapped
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.save_util import load_from_zip_file
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import FloatSchedule, safe_mean
 from stable_baselines3.common.vec_env import VecEnv
@@ -35,7 +34,7 @@ from sb3_traces.common.learn_loop import (
 )
 from sb3_traces.common.lean_vec_env import LeanVecEnv, is_own_env
 from sb3_traces.common.observation import check_action_space
-from sb3_traces.common.traces import CONTINUING, TERMINATED, TRUNCATED, allocate_traces
+from sb3_traces.common.traces import TERMINATED, TRUNCATED, allocate_traces
 from sb3_traces.common.validation import (
     check_epsilon,
     check_gamma,
@@ -182,8 +181,10 @@ class TabularAlgorithm(BaseAlgorithm):
         )
 
     def _allocate_learner_state(self, n_envs: int) -> Any:
-        """Per-env working memory of the rule (a namedtuple of arrays, first axis = env): the traces
-        of P-, Q- and C-Trace, nothing for 1-step Q-learning. Subclasses override it as needed."""
+        """Per-env working memory of the rule, first axis = env: the trace sets of P-, Q- and C-Trace
+        (``common/traces.py``: O(active pairs), growing as needed), an empty one for 1-step
+        Q-learning. Subclasses override it (a namedtuple of arrays); an allocation that would not
+        fit in memory raises MemoryError here, at construction."""
         return allocate_traces(n_envs, self.policy.q_table.size if self.uses_traces else 0)
 
     def _reset_learner_state(self) -> None:
@@ -370,7 +371,8 @@ class TabularAlgorithm(BaseAlgorithm):
                 raise RuntimeError(f"{name}: invalid step data the validators did not name (states {next_states})")
             self._n_updates += updates
             self.num_timesteps += n_envs
-            self._current_progress_remaining = 1.0 - float(self.num_timesteps) / float(total_timesteps)  # SB3's own update
+            # SB3's _update_current_progress_remaining, inline
+            self._current_progress_remaining = 1.0 - float(self.num_timesteps) / float(total_timesteps)
             self._last_obs = new_obs
             self._last_episode_starts = dones
             if calls_back:
