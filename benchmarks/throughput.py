@@ -512,9 +512,13 @@ def analysis(r: dict[str, Any]) -> list[str]:
         "view, each env work array: 9-10 pairs of atomic operations per call in the generated IR). Now no sample "
         "falls in them: the rules, the action selection, the env step and the trace step functions are compiled "
         "without NRT (`_nrt=False`); only the trace set's growth and the run's set-up use it.",
-        f"- AHC is the slowest in the runner ({ns[quiet]['ahc'] / 1000:.1f} us a step without noise): like pole.c, which "
-        "updates all 162 boxes every step, it updates every box with a trace every step, and without noise its trials "
-        "are long enough for its traces to cover most boxes: the largest share of the grid's upper bound above.",
+        f"- AHC is the slowest in the runner ({ns[quiet]['ahc'] / 1000:.1f} us a step without noise, where its trials "
+        "last tens of thousands of steps): like pole.c it updates every box with a trace every step (about 60 boxes, "
+        "measured over such a run), and the traces of boxes left long ago decay geometrically into subnormal numbers "
+        "(1.5 trace values a step on average, measured), whose arithmetic is slow on x86. Measured separately: the "
+        "same 1.5M-step run without noise takes 1.29 us a step, and 0.31 us with the processor's flush-to-zero and "
+        "denormals-are-zero modes set. Dropping traces that have underflowed would recover that, but changes AHC's "
+        "results in the last bits: not done here. AHC is the largest share of the grid's upper bound above.",
         f"- `learn()`: the bare env step costs {bare_us:.1f} us; Monitor + LeanVecEnv add "
         f"{1e6 / r['lean_vec_env_steps_per_s'] - bare_us:.1f} us; `CTrace.learn` adds "
         f"{learn_us['ctrace'] - 1e6 / r['lean_vec_env_steps_per_s']:.1f} us on top: two compiled calls (each converts "
