@@ -98,3 +98,31 @@ def test_an_edit_to_a_helper_in_another_file_recompiles_its_callers(tmp_path):
     assert edited != source
     helper.write_text(edited)
     assert probe() == 0.5 * (1.0 + 0.9 * 10.0)
+
+
+def test_an_index_naming_a_type_that_no_longer_exists_is_a_cache_miss(tmp_path):
+    """An index written before an edit can name a type since removed (the old trace namedtuple):
+    numba unpickles it before comparing the source stamp and raised; now it is a miss."""
+    import pickle
+    import types
+
+    import numba
+    import pytest
+    from numba.core import caching
+
+    from sb3_traces.compile_cache import TolerantIndexDataCacheFile
+
+    module = types.ModuleType("vanishing_types")
+    sys.modules["vanishing_types"] = module
+    gone = type("Gone", (), {"__module__": "vanishing_types"})
+    module.Gone = gone
+    payload = pickle.dumps(("stamp", {(gone,): "f.1.nbc"}))
+    del module.Gone
+    with open(tmp_path / "f.nbi", "wb") as index:
+        pickle.dump(numba.__version__, index, protocol=-1)
+        index.write(payload)
+    original = TolerantIndexDataCacheFile.__bases__[0]  # numba's own
+    with pytest.raises(AttributeError):
+        original(str(tmp_path), "f", "stamp")._load_index()
+    assert TolerantIndexDataCacheFile(str(tmp_path), "f", "stamp")._load_index() == {}
+    assert caching.IndexDataCacheFile is TolerantIndexDataCacheFile, "installed by sb3_traces"
