@@ -74,16 +74,22 @@ TraceArrays = namedtuple("TraceArrays", "slots envs cells")
 TraceArrays.__doc__ = "The three arrays of a trace set (what the rules read); see the module docstring."
 
 
-def _geometry(n_pairs: int, capacity: int) -> tuple[int, int, int]:
-    """(n_cells, hash multiplier, hash shift) of an index for ``capacity`` slots over ``n_pairs``."""
-    n_cells = 1 << max(1, 2 * capacity - 1).bit_length()  # a power of two >= 2 * capacity
+@numba.njit(cache=True)
+def index_geometry(n_pairs, capacity):
+    """(n_cells, hash multiplier, hash shift) of the index for ``capacity`` slots over ``n_pairs``:
+    a power of two >= 2 * capacity cells; the identity hash when every pair has a cell, else
+    Fibonacci hashing (the top bits of ``pair * 2^64 / golden ratio``)."""
+    n_cells, bits = 2, 1
+    while n_cells < 2 * capacity:
+        n_cells *= 2
+        bits += 1
     if n_pairs <= n_cells:
-        return n_cells, 1, 0  # the identity: cell = pair
-    return n_cells, int(_GOLDEN), 64 - (n_cells.bit_length() - 1)
+        return n_cells, np.int64(1), np.int64(0)
+    return n_cells, _GOLDEN, np.int64(64 - bits)
 
 
 def _empty_arrays(n_envs: int, n_pairs: int, capacity: int) -> TraceArrays:
-    n_cells, multiplier, shift = _geometry(n_pairs, capacity)
+    n_cells, multiplier, shift = index_geometry(n_pairs, capacity)
     envs = np.zeros(n_envs, dtype=ENV)
     envs["hash_multiplier"] = multiplier
     envs["hash_shift"] = shift
@@ -94,7 +100,7 @@ def _empty_arrays(n_envs: int, n_pairs: int, capacity: int) -> TraceArrays:
 def trace_set_bytes(n_envs: int, n_pairs: int, capacity: int | None = None) -> int:
     """Bytes a new trace set takes (it grows only as a segment's active pairs outgrow it)."""
     capacity = min(n_pairs, INITIAL_CAPACITY if capacity is None else max(int(capacity), 1))
-    n_cells = _geometry(n_pairs, capacity)[0]
+    n_cells = index_geometry(n_pairs, capacity)[0]
     return n_envs * (capacity * SLOT.itemsize + n_cells * 8 + ENV.itemsize)
 
 
@@ -179,15 +185,7 @@ def _grown(tr, n_pairs):
     """The arrays with twice the slots (at most ``n_pairs``), every env's index rebuilt."""
     n_envs, capacity = tr.slots.shape
     new_capacity = min(2 * capacity, n_pairs)
-    n_cells = 2
-    while n_cells < 2 * new_capacity:
-        n_cells *= 2
-    multiplier, shift = np.int64(1), np.int64(0)
-    if n_pairs > n_cells:
-        bits = 0
-        while (1 << bits) < n_cells:
-            bits += 1
-        multiplier, shift = _GOLDEN, np.int64(64 - bits)
+    n_cells, multiplier, shift = index_geometry(n_pairs, new_capacity)
     slots = np.zeros((n_envs, new_capacity), dtype=tr.slots.dtype)
     slots[:, :capacity] = tr.slots
     envs = tr.envs.copy()
