@@ -23,6 +23,7 @@ from collections import namedtuple
 import numba
 import numpy as np
 
+from sb3_traces.common.memory import check_allocation
 from sb3_traces.common.traces import CONTINUING, TERMINATED
 from sb3_traces.sarsa_lambda.eligibility import eligibility_list
 
@@ -38,7 +39,8 @@ AHCState.__doc__ = (
 def allocate_ahc_state(
     n_envs: int, n_states: int, n_preferences: int, actor_learning_rate: float, actor_decay: float, critic_decay: float
 ) -> AHCState:
-    """An empty AHC state for ``n_envs`` environments."""
+    """An empty AHC state for ``n_envs`` environments (MemoryError, with the size, if it would not fit)."""
+    check_allocation(n_envs * n_states * (8 * n_preferences + 17), f"AHC traces of {n_envs} env(s) x {n_states:,} boxes")
     return AHCState(
         actor_trace=np.zeros((n_envs, n_states, n_preferences)),
         critic_trace=np.zeros((n_envs, n_states)),
@@ -51,7 +53,7 @@ def allocate_ahc_state(
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def ahc_clear(tr, e):
     """Zero env ``e``'s traces (pole.c does so at every failure)."""
     for i in range(tr.n_active[e]):
@@ -62,7 +64,7 @@ def ahc_clear(tr, e):
     tr.n_active[e] = 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def ahc_step(table, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
     """One environment step of AHC in env ``e``: ``table`` is the policy's ``(w, v)``, ``beta`` the
     critic's learning rate, the actor's alpha and the decays come from the state. Returns the
