@@ -1,24 +1,32 @@
 """Each trace rule's incremental Fig.-1 bookkeeping equals its definition (tests/core/reference.py).
 
-Random small tabular trajectories (hypothesis) with non-policy actions, rewards of both signs and
-zeros, terminations, truncations and several environments sharing one table.
+Random small tabular trajectories (hypothesis) through the compiled step functions and the
+reference side by side: several environments sharing one table, tables that start non-zero and
+tied, rewards of both signs and zeros, terminations and truncations, a learning rate that changes
+from step to step (a schedule), and actions that are mostly the greedy one. Whether an action is a
+policy action is decided by the reference from its own Q (first maximal action, judged before the
+update); the package's rule must agree on the kernel's table, and that flag drives the kernel, as
+in ``learn()``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, reject, settings
 from hypothesis import strategies as st
 
+from sb3_traces.common.action_selection import is_policy_action
 from sb3_traces.common.traces import allocate_traces
 from sb3_traces.ctrace.kernel import c_trace_step
 from sb3_traces.ptrace.kernel import p_trace_step
 from sb3_traces.qlearning.kernel import q_learning_step
 from sb3_traces.qtrace.kernel import q_trace_step
-from tests.core.reference import ReferenceLearner
+from tests.core.reference import CONTINUING, TERMINATED, TRUNCATED, ReferenceLearner
 
 RULES = {"ptrace": p_trace_step, "ctrace": c_trace_step, "qtrace": q_trace_step, "qlearning": q_learning_step}
+#: values that make ties: most rows of a table start (and many stay) tied
+TIE_LEVELS = [0.0, 0.0, 1.0, -1.0, 0.5]
 
 
 @st.composite
@@ -26,33 +34,59 @@ def trajectories(draw):
     n_states = draw(st.integers(1, 4))
     n_actions = draw(st.integers(1, 3))
     n_envs = draw(st.integers(1, 3))
+    start = draw(st.sampled_from(["zeros", "tie levels", "floats"]))
+    level = {"zeros": st.just(0.0), "tie levels": st.sampled_from(TIE_LEVELS), "floats": st.floats(-2, 2)}[start]
+    q0 = np.array(draw(st.lists(level, min_size=n_states * n_actions, max_size=n_states * n_actions)))
+    betas = draw(st.lists(st.sampled_from([1.0, 0.5, 0.1]) | st.floats(0.01, 1.0), min_size=1, max_size=3))
     step = st.tuples(
         st.integers(0, n_envs - 1),  # which env acts (envs interleave as in a VecEnv)
         st.integers(0, n_states - 1),
-        st.integers(0, n_actions - 1),
-        st.booleans() | st.just(True),  # policy actions are the common case
+        st.none() | st.none() | st.integers(0, n_actions - 1),  # None: the greedy action (the common case)
         st.sampled_from([0.0, 0.0, 1.0, -1.0, 0.5, -2.25]) | st.floats(-3, 3, allow_nan=False),
-        st.sampled_from([0, 0, 0, 0, 1, 2]),  # continuing, terminated, truncated
+        st.sampled_from([CONTINUING] * 8 + [TERMINATED, TRUNCATED]),
         st.integers(0, n_states - 1),
+        st.sampled_from(betas),  # the learning rate of this step: a schedule that jumps between values
     )
-    steps = draw(st.lists(step, min_size=1, max_size=40))
-    beta = draw(st.sampled_from([1.0, 0.5, 0.1]) | st.floats(0.01, 1.0))
+    length = draw(st.integers(1, 120))  # drawn first: a plain list strategy keeps lists a few steps long
+    steps = draw(st.lists(step, min_size=length, max_size=length))
     gamma = draw(st.sampled_from([0.0, 0.9, 0.5]) | st.floats(0.0, 0.999))
-    return n_states, n_actions, n_envs, steps, beta, gamma
+    return q0.reshape(n_states, n_actions), n_envs, steps, gamma
+
+
+def run_side_by_side(rule, q0, n_envs, steps, gamma):
+    """Step the kernel and the reference together; compare the tables after every step."""
+    q = q0.copy()
+    traces = allocate_traces(n_envs, q.size)
+    reference = ReferenceLearner(rule, q0, n_envs, gamma)
+    tolerance = 1e-9 * max(1.0, float(np.abs(q0).max(initial=0.0)))
+    for e, s, choice, r, outcome, s_next, beta in steps:
+        a = reference.greedy_action(s) if choice is None else choice
+        is_policy = bool(is_policy_action(q[s], a))  # the package's rule, on the kernel's table before the update
+        if is_policy != reference.is_policy(s, a):
+            # Only a near-tie that rounding decided differently may explain a disagreement (the two
+            # compute the same values in different orders): on identical rows the rule is wrong.
+            rounding = not np.array_equal(q[s], reference.q[s]) and abs(q[s, a] - q[s].max()) <= tolerance
+            assert rounding, f"policy flag of action {a} in {q[s]}: {is_policy}, by the definition {not is_policy}"
+            reject()
+        RULES[rule](q, traces, e, s, a, is_policy, r, outcome, s_next, beta, gamma)
+        reference.step(e, s, a, r, outcome, s_next, beta)
+        np.testing.assert_allclose(q, reference.q, rtol=1e-10, atol=tolerance)
+    return q
 
 
 @pytest.mark.parametrize("rule", sorted(RULES))
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=150)
 @given(case=trajectories())
+@example(  # tied zeros: action 0 is the policy action, action 1 (tied) a non-policy one that ends the segment
+    case=(np.zeros((2, 2)), 1, [(0, 0, None, 1.0, CONTINUING, 1, 0.5), (0, 1, 1, 0.0, CONTINUING, 0, 0.5),
+                                (0, 0, None, 2.0, TERMINATED, 0, 0.5)], 0.9),
+)
+@example(  # the learning rate moves inside a segment: the segment keeps 0.5, Q-Trace's 1-step update takes 0.1
+    case=(np.array([[1.0, 0.0], [0.0, 0.0]]), 1, [(0, 0, None, 1.0, CONTINUING, 1, 0.5), (0, 1, None, 0.0, CONTINUING, 0, 0.1),
+                                                  (0, 0, None, 2.0, TERMINATED, 0, 0.1)], 0.9),
+)
 def test_incremental_rule_equals_definition(rule, case):
-    n_states, n_actions, n_envs, steps, beta, gamma = case
-    q = np.zeros((n_states, n_actions))
-    traces = allocate_traces(n_envs, n_states * n_actions)
-    reference = ReferenceLearner(rule, n_states, n_actions, n_envs, beta, gamma)
-    for e, s, a, is_policy, r, outcome, s_next in steps:
-        RULES[rule](q, traces, e, s, a, is_policy, r, outcome, s_next, beta, gamma)
-        reference.step(e, s, a, is_policy, r, outcome, s_next)
-        np.testing.assert_allclose(q, reference.q, rtol=0, atol=1e-12)
+    run_side_by_side(rule, *case)
 
 
 def test_ctrace_bootstraps_from_the_state_of_the_non_policy_action():
