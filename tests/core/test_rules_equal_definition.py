@@ -107,3 +107,22 @@ def test_ptrace_drops_a_segment_cut_by_a_non_policy_action():
     p_trace_step(q, traces, 0, 1, 1, False, 5.0, 1, 0, 0.5, 0.9)  # non-policy, then terminal
     # (0,0)'s return is impure: no update; (1,1) starts a new segment and gets y = 5.
     assert q[0, 0] == 0.0 and q[1, 1] == pytest.approx(2.5)
+
+
+def test_a_segment_keeps_its_beta_and_q_trace_steps_at_the_current_one():
+    """Steps (0,0) r=1 at beta 0.5, then (1,0) r=0 and (0,0) r=2 (terminal) at beta 0.1, gamma 0.9,
+    Q = 0, every action greedy (action 0 of a tied row). One segment, started at beta 0.5.
+    Returns: y = 1 + 0.81*2 = 2.62 for the first visit of (0,0), 1.8 for (1,0), 2 for the second.
+    P-Trace, visit order, all at 0.5: Q(0,0) = 1.31, Q(1,0) = 0.9, Q(0,0) = 0.655 + 1 = 1.655.
+    Q-Trace: 1-step updates at the step's beta: Q(0,0) = 0.5, Q(1,0) = 0.1*0.9*0.5 = 0.045,
+    Q(0,0) = 0.9*0.5 + 0.1*2 = 0.65; then the segment at 0.5 from there: Q(0,0) = 0.325 + 1.31 = 1.635,
+    Q(1,0) = 0.0225 + 0.9 = 0.9225, Q(0,0) = 0.8175 + 1 = 1.8175."""
+    steps = [(0, 0, 1.0, CONTINUING, 1, 0.5), (1, 0, 0.0, CONTINUING, 0, 0.1), (0, 0, 2.0, TERMINATED, 0, 0.1)]
+    expected = {"ptrace": [[1.655, 0.0], [0.9, 0.0]], "qtrace": [[1.8175, 0.0], [0.9225, 0.0]]}
+    for rule, table in expected.items():
+        q = np.zeros((2, 2))
+        traces = allocate_traces(1, q.size)
+        for s, a, r, outcome, s_next, beta in steps:
+            assert is_policy_action(q[s], a)
+            RULES[rule](q, traces, 0, s, a, True, r, outcome, s_next, beta, 0.9)
+        np.testing.assert_allclose(q, table, rtol=0, atol=1e-12, err_msg=rule)

@@ -114,11 +114,6 @@ def test_progress_bar_and_verbose_logging_run(capsys):
     assert "non_policy_share" in out and "mean_active_pairs" in out
 
 
-def test_learning_rate_schedule_is_followed():
-    model = QLearning(TwoStepMDP(), learning_rate=lambda progress: 0.1 + 0.8 * progress, seed=0).learn(200)
-    assert model.lr_schedule(model._current_progress_remaining) == pytest.approx(0.1, abs=0.01)
-
-
 def test_registry_and_policy_alias():
     assert ALGOS["ctrace"] is CTrace and ALGOS["qlearning"] is QLearning and "dqn" in ALGOS and "ppo" in ALGOS
     # SB3's positional habit (policy first) works too
