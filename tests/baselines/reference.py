@@ -1,15 +1,16 @@
 """Textbook implementations of the TD(lambda) control baselines: full tables, no bookkeeping.
 
 Each takes episodes as lists of steps ``(s, a, is_policy, r, outcome, s_next)`` (within an
-episode ``s_next`` is the next step's ``s``) and updates ``q`` in place, looping over every pair at
-every step exactly as the pseudo-code does.
+episode ``s_next`` is the next step's ``s``; ``is_policy`` is not read: where the rule needs it,
+the reference judges it on its own Q) and updates ``q`` in place, looping over every pair at every
+step exactly as the pseudo-code does. Outcome 0 continuing, 1 terminated, 2 truncated.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from sb3_traces.common.traces import TERMINATED
+from tests.core.reference import TERMINATED, first_greedy
 
 
 def _bootstrap(q, episode, t, gamma, next_value):
@@ -52,14 +53,16 @@ def one_step_sarsa(q, episodes, alpha, gamma):
 
 
 def watkins_q_lambda(q, episodes, alpha, gamma, lam):
-    """Sutton & Barto 1998, Fig. 7.14: traces decay after a greedy next action, else are cut."""
+    """Sutton & Barto 1998, Fig. 7.14: traces decay after a greedy next action, else are cut (a tied
+    action other than the first maximal one is not greedy)."""
     for episode in episodes:
         e = np.zeros_like(q)
         for t, (s, a, _, r, outcome, s_next) in enumerate(episode):
             delta = _bootstrap(q, episode, t, gamma, lambda x: q[x].max()) - q[s, a]
             e[s, a] += 1.0
             q += alpha * delta * e
-            next_is_greedy = t + 1 < len(episode) and episode[t + 1][2]
+            # a' is greedy if it is the first maximal action of Q(s') as Q is now (before its own update)
+            next_is_greedy = t + 1 < len(episode) and episode[t + 1][1] == first_greedy(q[episode[t + 1][0]])
             e = e * gamma * lam if next_is_greedy else np.zeros_like(q)
     return q
 

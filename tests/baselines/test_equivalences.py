@@ -1,5 +1,7 @@
 """The compiled TD(lambda) rules equal their textbook definitions; Watkins' cut happens exactly at
-non-greedy actions; lambda = 0 gives the 1-step rules."""
+non-greedy actions (a tied action other than the first maximal one included); lambda = 0 gives the
+1-step rules. Greedy is judged here by the references' own rule (``tests/core/reference.py``), not
+by the package's."""
 
 from __future__ import annotations
 
@@ -10,16 +12,23 @@ from stable_baselines3.common.callbacks import StopTrainingOnMaxEpisodes
 
 import sb3_traces  # noqa: F401  (registers the envs)
 from sb3_traces import QLambda, QLearning, SarsaLambda
-from sb3_traces.common.action_selection import is_policy_action
-from sb3_traces.common.traces import CONTINUING, TERMINATED, TRUNCATED
+from tests.core.reference import CONTINUING, TERMINATED, TRUNCATED, first_greedy
 from sb3_traces.q_lambda.kernel import PENG, WATKINS, allocate_q_lambda_state, q_lambda_step
 from sb3_traces.sarsa_lambda.kernel import allocate_sarsa_lambda_state, sarsa_lambda_step
 from tests.baselines import reference
+from tests.core.tiny_envs import RecordSteps
 
 N_STATES, N_ACTIONS, ALPHA, GAMMA = 4, 3, 0.3, 0.9
 
 
-def random_episodes(rng, q_for_flags, n_episodes=12):
+def start_table(rng, start):
+    """A random normal table, or one of tied levels (ties decide which action is greedy)."""
+    if start == "tied":
+        return rng.choice([0.0, 0.0, 1.0], size=(N_STATES, N_ACTIONS))
+    return rng.normal(size=(N_STATES, N_ACTIONS))
+
+
+def random_episodes(rng, n_episodes=12):
     """Episodes of 1-8 steps over 4 states and 3 actions, ending terminated or truncated.
 
     Actions are greedy 60 % of the time; ``is_policy`` is judged later, on the learner's Q at the
@@ -44,8 +53,8 @@ def play(step_function, state, q, episodes, rng):
     for episode in episodes:
         for step in episode:
             s = step[0]
-            a = int(np.argmax(q[s])) if rng.random() < 0.6 else int(rng.integers(N_ACTIONS))
-            step[1], step[2] = a, bool(is_policy_action(q[s], a))
+            a = first_greedy(q[s]) if rng.random() < 0.6 else int(rng.integers(N_ACTIONS))
+            step[1], step[2] = a, a == first_greedy(q[s])
             step_function(q, state, 0, s, a, step[2], step[3], step[4], step[5], ALPHA, GAMMA)
     return q
 
@@ -55,8 +64,8 @@ def play(step_function, state, q, episodes, rng):
 @pytest.mark.parametrize("replacing, clearing", [(False, False), (True, False), (True, True)])
 def test_sarsa_lambda_equals_textbook(seed, lam, replacing, clearing):
     rng = np.random.default_rng(seed)
-    q0 = rng.normal(size=(N_STATES, N_ACTIONS))
-    episodes = random_episodes(rng, q0)
+    q0 = start_table(rng, "normal")
+    episodes = random_episodes(rng)
     state = allocate_sarsa_lambda_state(1, N_STATES, N_ACTIONS, lam, replacing, clearing)
     q = play(sarsa_lambda_step, state, q0.copy(), episodes, rng)
     expected = reference.sarsa_lambda(q0.copy(), episodes, ALPHA, GAMMA, lam, replacing, clearing)
@@ -64,12 +73,13 @@ def test_sarsa_lambda_equals_textbook(seed, lam, replacing, clearing):
 
 
 @pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("start", ["normal", "tied"])
 @pytest.mark.parametrize("lam", [0.0, 0.7, 1.0])
 @pytest.mark.parametrize("variant", [WATKINS, PENG])
-def test_q_lambda_equals_textbook(seed, lam, variant):
+def test_q_lambda_equals_textbook(seed, start, lam, variant):
     rng = np.random.default_rng(seed)
-    q0 = rng.normal(size=(N_STATES, N_ACTIONS))
-    episodes = random_episodes(rng, q0)
+    q0 = start_table(rng, start)
+    episodes = random_episodes(rng)
     state = allocate_q_lambda_state(1, N_STATES, N_ACTIONS, lam, variant)
     q = play(q_lambda_step, state, q0.copy(), episodes, rng)
     textbook = reference.watkins_q_lambda if variant == WATKINS else reference.peng_q_lambda
@@ -79,8 +89,8 @@ def test_q_lambda_equals_textbook(seed, lam, variant):
 
 def test_sarsa_lambda_zero_equals_one_step_sarsa_on_random_episodes():
     rng = np.random.default_rng(7)
-    q0 = rng.normal(size=(N_STATES, N_ACTIONS))
-    episodes = random_episodes(rng, q0, n_episodes=40)
+    q0 = start_table(rng, "normal")
+    episodes = random_episodes(rng, n_episodes=40)
     state = allocate_sarsa_lambda_state(1, N_STATES, N_ACTIONS, 0.0, False, False)
     q = play(sarsa_lambda_step, state, q0.copy(), episodes, rng)
     np.testing.assert_allclose(q, reference.one_step_sarsa(q0.copy(), episodes, ALPHA, GAMMA), rtol=1e-12, atol=1e-12)
@@ -96,8 +106,8 @@ def test_watkins_zeroes_its_traces_exactly_at_non_greedy_actions():
     cuts = decays = 0
     for _ in range(400):
         s = int(rng.integers(N_STATES))
-        a = int(np.argmax(q[s])) if rng.random() < 0.6 else int(rng.integers(N_ACTIONS))
-        greedy = bool(is_policy_action(q[s], a))
+        a = first_greedy(q[s]) if rng.random() < 0.6 else int(rng.integers(N_ACTIONS))
+        greedy = a == first_greedy(q[s])
         before = state.trace[0].copy()
         q_lambda_step(q, state, 0, s, a, greedy, float(rng.normal()), CONTINUING, int(rng.integers(N_STATES)), ALPHA, GAMMA)
         expected = before * GAMMA * lam if greedy else np.zeros_like(before)
@@ -106,27 +116,6 @@ def test_watkins_zeroes_its_traces_exactly_at_non_greedy_actions():
         cuts += (not greedy) and before.any()
         decays += greedy and before.any()
     assert cuts > 50 and decays > 50
-
-
-class RecordSteps(gym.Wrapper):
-    """Record (s, a, r, outcome, s') of every step, split into episodes (r as the learner sees it)."""
-
-    def __init__(self, env):
-        super().__init__(env)
-        self.episodes, self._obs = [], None
-
-    def reset(self, **kwargs):
-        self._obs, info = self.env.reset(**kwargs)
-        self.episodes.append([])
-        return self._obs, info
-
-    def step(self, action):
-        obs, r, terminated, truncated, info = self.env.step(action)
-        outcome = TERMINATED if terminated else TRUNCATED if truncated else CONTINUING
-        r32 = float(np.float32(r))  # SB3's DummyVecEnv hands rewards on as float32
-        self.episodes[-1].append([int(self._obs), int(action), None, r32, outcome, int(obs)])
-        self._obs = obs
-        return obs, r, terminated, truncated, info
 
 
 def recorded_run(cls, env_id, n_episodes, **kwargs):
@@ -157,3 +146,13 @@ def test_sarsa_lambda_learn_equals_textbook_on_a_real_env():
         assert {episode[-1][4] for episode in episodes} == {TERMINATED, TRUNCATED}
         expected = reference.sarsa_lambda(np.zeros_like(model.q_table), episodes, ALPHA, GAMMA, lam)
         np.testing.assert_allclose(model.q_table, expected, rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("variant", ["watkins", "peng"])
+def test_q_lambda_learn_equals_textbook_on_a_real_env(variant):
+    """Through learn() from an all-zero table, where every state starts tied: Watkins' trace is cut
+    at every action but the first maximal one (the textbook reference judges that on its own Q)."""
+    model, episodes = recorded_run(QLambda, "PuddleWorldGrid-v0", 5, lambda_=0.9, variant=variant, temperature=0.5)
+    textbook = reference.watkins_q_lambda if variant == "watkins" else reference.peng_q_lambda
+    expected = textbook(np.zeros_like(model.q_table), episodes, ALPHA, GAMMA, 0.9)
+    np.testing.assert_allclose(model.q_table, expected, rtol=1e-10, atol=1e-12)
