@@ -81,3 +81,22 @@ def peng_q_lambda(q, episodes, alpha, gamma, lam):
             q[s, a] += alpha * error_q
             trace[s, a] += 1.0
     return q
+
+
+def ahc(w, v, episodes, alpha, beta, gamma, lambda_w, lambda_v):
+    """Sutton's pole.c with two actions (``w`` the actor's weight per box, ``v`` the critic's value):
+    e[s] += (1 - lambda_w)(y - 0.5); xbar[s] += 1 - lambda_v; rhat = r + gamma v[s'] - v[s], with
+    v[s'] = 0 at a failure (termination) and v of the final observation at a time limit; then every
+    box: w += alpha rhat e, v += beta rhat xbar, e *= lambda_w, xbar *= lambda_v. Traces start at
+    zero in every episode."""
+    for episode in episodes:
+        e, xbar = np.zeros_like(w), np.zeros_like(v)
+        for s, a, _, r, outcome, s_next in episode:
+            e[s] += (1 - lambda_w) * (a - 0.5)
+            xbar[s] += 1 - lambda_v
+            rhat = r + gamma * (0.0 if outcome == TERMINATED else v[s_next]) - v[s]
+            w += alpha * rhat * e
+            v += beta * rhat * xbar
+            e *= lambda_w
+            xbar *= lambda_v
+    return w, v

@@ -11,7 +11,7 @@ import pytest
 from stable_baselines3.common.callbacks import StopTrainingOnMaxEpisodes
 
 import sb3_traces  # noqa: F401  (registers the envs)
-from sb3_traces import QLambda, QLearning, SarsaLambda
+from sb3_traces import AHC, QLambda, QLearning, SarsaLambda
 from tests.core.reference import CONTINUING, TERMINATED, TRUNCATED, first_greedy
 from sb3_traces.q_lambda.kernel import PENG, WATKINS, allocate_q_lambda_state, q_lambda_step
 from sb3_traces.sarsa_lambda.kernel import allocate_sarsa_lambda_state, sarsa_lambda_step
@@ -156,3 +156,17 @@ def test_q_lambda_learn_equals_textbook_on_a_real_env(variant):
     textbook = reference.watkins_q_lambda if variant == "watkins" else reference.peng_q_lambda
     expected = textbook(np.zeros_like(model.q_table), episodes, ALPHA, GAMMA, 0.9)
     np.testing.assert_allclose(model.q_table, expected, rtol=1e-10, atol=1e-12)
+
+
+def test_ahc_learn_equals_pole_c_with_failures_and_time_limits():
+    """Through learn() on the cart-pole with a 40-step time limit: trials that fail and trials that
+    are truncated (bootstrapped from v of the final observation, not scored as failures) give the
+    weights and values of pole.c's loops replayed on the recorded trials."""
+    env = RecordSteps(gym.make("NoisyCartPoleBoxes-v0", max_episode_steps=40))
+    model = AHC(env, seed=2, actor_learning_rate=10.0)
+    model.learn(10**6, callback=StopTrainingOnMaxEpisodes(30))
+    episodes = [episode for episode in env.episodes if episode]
+    assert {episode[-1][4] for episode in episodes} == {TERMINATED, TRUNCATED}
+    w, v = reference.ahc(np.zeros(162), np.zeros(162), episodes, 10.0, 0.5, 0.95, 0.9, 0.8)
+    np.testing.assert_allclose(model.policy.w.data.numpy()[:, 0], w, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(model.policy.state_values, v, rtol=1e-10, atol=1e-12)

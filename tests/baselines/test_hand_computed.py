@@ -133,6 +133,19 @@ def test_ahc_softmax_traces_with_three_actions():
     np.testing.assert_allclose(table.w[0], [0.5, 0.5, -1.0], atol=1e-12)  # -3 * 0.5 * (-1/3, -1/3, 2/3)
 
 
+
+def test_ahc_truncation_bootstraps_from_the_final_observation():
+    """A time limit is not a failure. v = [0.4, 1.0], w = 0; alpha 10, beta 0.5, gamma 0.95, lambda_w
+    0.9, lambda_v 0.8. Box 0, push right (y = 1), r = 0, truncated with final observation box 1:
+    e[0] = 0.1 * 0.5 = 0.05, xbar[0] = 0.2, rhat = 0.95 * 1.0 - 0.4 = 0.55 (a failure would give
+    -0.4): w[0] = 10 * 0.55 * 0.05 = 0.275, v[0] = 0.4 + 0.5 * 0.55 * 0.2 = 0.455; traces zeroed."""
+    table = ActorCriticTable(np.zeros((2, 1)), np.array([0.4, 1.0]))
+    tr = allocate_ahc_state(1, 2, 1, actor_learning_rate=10.0, actor_decay=0.9, critic_decay=0.8)
+    ahc_step(table, tr, 0, 0, 1, True, 0.0, TRUNCATED, 1, 0.5, 0.95)
+    np.testing.assert_allclose(table.w[:, 0], [0.275, 0.0], atol=1e-12)
+    np.testing.assert_allclose(table.v, [0.455, 1.0], atol=1e-12)
+    assert tr.n_active[0] == 0 and not tr.actor_trace.any() and not tr.critic_trace.any()
+
 # ---------------------------------------------------------------- BOXES
 def boxes_table(dk=0.5, k=2.0):
     return BoxesTable(np.zeros((2, 2)), np.zeros((2, 2)), np.zeros(2), np.array([dk, k, 0.0, 1.0]))
