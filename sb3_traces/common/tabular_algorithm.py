@@ -37,8 +37,10 @@ from sb3_traces.common.validation import (
     check_epsilon,
     check_gamma,
     check_learning_rate,
+    check_q_init,
     check_rewards,
     check_temperature,
+    check_total_timesteps,
 )
 from sb3_traces.policies.q_table import TabularQPolicy
 from sb3_traces.policies.table_policy import act_batch
@@ -172,6 +174,7 @@ class TabularAlgorithm(BaseAlgorithm):
             raise ValueError(f"{name}: exploration must be 'boltzmann' or 'epsilon_greedy', got {exploration!r}")
         check_temperature(temperature, name)
         check_epsilon(epsilon, name)
+        q_init = check_q_init(q_init, name)
         if env is not None and not isinstance(env, str) and hasattr(env, "action_space"):
             check_action_space(env.action_space, name)
         super().__init__(
@@ -325,6 +328,7 @@ class TabularAlgorithm(BaseAlgorithm):
             raise ValueError(
                 f"{type(self).__name__} has no environment: pass env= to {type(self).__name__}.load(...) or call set_env(env)."
             )
+        total_timesteps = check_total_timesteps(total_timesteps, type(self).__name__)
         log_interval = self.log_interval if log_interval is None else log_interval
         check_temperature(self.temperature, type(self).__name__)
         check_epsilon(self.epsilon, type(self).__name__)

@@ -75,3 +75,77 @@ def test_out_of_range_observation_is_caught_before_the_table():
     model = CTrace(TwoStepMDP())
     with pytest.raises(ValueError, match="outside the observation space"):
         model.predict(np.int64(5))
+
+
+# ---------------------------------------------------------------- schedules over their whole range
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        # fine at both ends (0.5), out of range only for progress in (0.4, 0.6)
+        ({"learning_rate": lambda p: 1.5 if 0.4 < p < 0.6 else 0.5},
+         r"learning_rate \(beta\) must be in \(0, 1\], got 1.5 at progress remaining 0.599"),
+        # T = 1 at both ends, 1 - 6 p (1 - p) <= 0 for p <= 0.7887
+        ({"temperature": lambda p: 1.0 - 6.0 * p * (1.0 - p)}, "temperature must be > 0 and finite, got .* at progress remaining 0.788 "),
+        ({"epsilon": lambda p: float("nan") if 0.2 < p < 0.3 else 0.1}, r"epsilon must be in \[0, 1\], got nan at progress remaining 0.299"),
+    ],
+)
+def test_a_schedule_is_checked_between_its_ends(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        CTrace(TwoStepMDP(), **kwargs)
+
+
+def test_a_schedule_set_after_construction_is_checked_by_learn():
+    model = CTrace(TwoStepMDP(), seed=0)
+    model.temperature = lambda p: 0.5 if p > 0.1 else 0.0
+    with pytest.raises(ValueError, match="temperature must be > 0 and finite, got 0.0 at progress remaining 0.1"):
+        model.learn(10)
+
+
+def test_a_schedule_that_raises_names_the_progress():
+    with pytest.raises(ValueError, match="the learning_rate schedule raised ZeroDivisionError: .* at progress remaining 0.5"):
+        CTrace(TwoStepMDP(), learning_rate=lambda p: min(1.0, abs(1.0 / (p - 0.5))))
+
+
+@pytest.mark.parametrize("temperature", [float("inf"), float("nan")])
+def test_temperature_must_be_finite(temperature):
+    with pytest.raises(ValueError, match="temperature must be > 0 and finite"):
+        QLearning(TwoStepMDP(), temperature=temperature)
+
+
+@pytest.mark.parametrize("q_init", [float("nan"), float("inf"), -float("inf")])
+def test_q_init_must_be_finite(q_init):
+    with pytest.raises(ValueError, match="q_init must be finite, got .*Use e.g. q_init=0.0"):
+        CTrace(TwoStepMDP(), q_init=q_init)
+
+
+# ---------------------------------------------------------------- strings from configs
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"learning_rate": "0.5"}, r"learning_rate must be a number or a schedule .*got the string '0.5'.*float\('0.5'\)"),
+        ({"temperature": "2.0"}, r"temperature must be a number or a schedule .*got the string '2.0'"),
+        ({"gamma": "0.99"}, r"gamma must be a number, got the string '0.99'"),
+        ({"q_init": "1"}, r"q_init must be a number, got the string '1'"),
+        ({"epsilon": lambda p: "0.1"}, r"the epsilon schedule's value at progress remaining 1 must be a number, got the string '0.1'"),
+    ],
+)
+def test_strings_get_a_hint_to_convert(kwargs, message):
+    with pytest.raises(TypeError, match=message):
+        CTrace(TwoStepMDP(), **kwargs)
+
+
+def test_learn_with_a_string_step_count_says_to_convert_it():
+    model = CTrace(TwoStepMDP(), seed=0)
+    with pytest.raises(TypeError, match=r"CTrace.learn: total_timesteps .* got the string '100'.*int\('100'\)"):
+        model.learn("100")
+    assert model.num_timesteps == 0
+
+
+@pytest.mark.parametrize("steps, message", [(100.5, "must be a whole number"), (-5, "must be >= 0"), (float("nan"), "whole number")])
+def test_learn_refuses_a_step_count_that_is_no_count(steps, message):
+    with pytest.raises(ValueError, match=message):
+        CTrace(TwoStepMDP(), seed=0).learn(steps)
+
+
+def test_learn_takes_a_float_step_count_as_sb3_does():
+    assert CTrace(TwoStepMDP(), seed=0).learn(1e3).num_timesteps == 1_000
