@@ -1,14 +1,17 @@
 """Where the runs of a sweep execute: a local process pool (default) or a Ray cluster.
 
-Both yield ``(index, result, elapsed_s)`` as each run finishes, in completion order. The run
-function must be importable by name (a module-level function), as pickling to a worker requires.
+Both yield ``(index, result, elapsed_s)`` as each run finishes, in completion order, with a bounded
+number of runs in flight; a key that ``skip(index)`` says another sweep has finished meanwhile is
+yielded as ``(index, None, 0.0)`` without running. When a run fails, the runs already under way still finish and are
+yielded before :class:`RunFailed` is raised. The run function must be importable by name (a
+module-level function), as pickling to a worker requires.
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
 
@@ -28,13 +31,74 @@ class RunFailed(RuntimeError):
     """A run raised: the message names the run; finished runs are already saved."""
 
 
-def _failed(key: dict[str, Any], error: BaseException) -> RunFailed:
-    return RunFailed(f"run {key} failed with {type(error).__name__}: {error} (finished runs are saved; rerun to resume)")
+def _failed(key: dict[str, Any], error: BaseException, others: int = 0) -> RunFailed:
+    more = f"; {others} more run{'s' if others > 1 else ''} failed as well" if others else ""
+    return RunFailed(
+        f"run {key} failed with {type(error).__name__}: {error}{more} (finished runs are saved, those still "
+        "running when it failed included; rerun to resume)"
+    )
 
 
-def serial_results(run_function: RunFunction, keys: Sequence[dict[str, Any]]) -> Iterator[tuple[int, dict, float]]:
+def windowed_results(
+    keys: Sequence[dict[str, Any]],
+    window: int,
+    submit: Callable[[dict[str, Any]], Any],
+    wait_any: Callable[[list[Any]], Iterable[Any]],
+    fetch: Callable[[Any], tuple[dict[str, Any], float]],
+    cancel_queued: Callable[[Any], bool],
+    cancel: Callable[[Any], Any],
+    skip: Callable[[int], bool] = lambda index: False,
+) -> Iterator[tuple[int, dict | None, float]]:
+    """Keep at most ``window`` runs in flight on a backend and yield each as it finishes.
+
+    A key for which ``skip(index)`` is true when its turn comes (another sweep has finished it) is
+    not run: it is yielded at once as ``(index, None, 0.0)``.
+
+    After the first failure no new run is submitted and queued runs that have not started are
+    dropped (``cancel_queued`` returns True for those), but runs already under way still finish and
+    are yielded; then :class:`RunFailed` names the first failure. ``cancel`` stops what is left if
+    the consumer stops early (an interrupt).
+    """
+    pending: dict[Any, int] = {}
+    failures: list[tuple[int, BaseException]] = []
+    next_index = 0
+    try:
+        while pending or (not failures and next_index < len(keys)):
+            while not failures and next_index < len(keys) and len(pending) < window:
+                index, next_index = next_index, next_index + 1
+                if skip(index):
+                    yield index, None, 0.0
+                else:
+                    pending[submit(keys[index])] = index
+            if not pending:
+                continue
+            for handle in wait_any(list(pending)):
+                index = pending.pop(handle)
+                try:
+                    result, elapsed = fetch(handle)
+                except Exception as error:
+                    if not failures:
+                        for queued in [h for h in pending if cancel_queued(h)]:
+                            del pending[queued]
+                    failures.append((index, error))
+                    continue
+                yield index, result, elapsed
+    finally:
+        for handle in pending:
+            cancel(handle)
+    if failures:
+        index, error = failures[0]
+        raise _failed(keys[index], error, len(failures) - 1) from error
+
+
+def serial_results(
+    run_function: RunFunction, keys: Sequence[dict[str, Any]], skip: Callable[[int], bool] = lambda index: False
+) -> Iterator[tuple[int, dict | None, float]]:
     """Run every key in this process, one after the other (``max_workers=1``; easy to debug)."""
     for index, key in enumerate(keys):
+        if skip(index):
+            yield index, None, 0.0
+            continue
         try:
             result, elapsed = timed_call(run_function, key)
         except Exception as error:
@@ -43,32 +107,39 @@ def serial_results(run_function: RunFunction, keys: Sequence[dict[str, Any]]) ->
 
 
 def local_pool_results(
-    run_function: RunFunction, keys: Sequence[dict[str, Any]], max_workers: int = 2, start_method: str = "spawn"
-) -> Iterator[tuple[int, dict, float]]:
+    run_function: RunFunction,
+    keys: Sequence[dict[str, Any]],
+    max_workers: int = 2,
+    start_method: str = "spawn",
+    skip: Callable[[int], bool] = lambda index: False,
+) -> Iterator[tuple[int, dict | None, float]]:
     """Run the keys on a ``ProcessPoolExecutor``; at most ``2 * max_workers`` runs are queued at once.
 
     ``spawn`` workers start clean (no copy of the parent's torch / numba threads).
     """
     context = multiprocessing.get_context(start_method)
     with ProcessPoolExecutor(max_workers=max_workers, mp_context=context) as pool:
-        pending: dict[Any, int] = {}
-        next_index = 0
-        try:
-            while next_index < len(keys) or pending:
-                while next_index < len(keys) and len(pending) < 2 * max_workers:
-                    pending[pool.submit(timed_call, run_function, keys[next_index])] = next_index
-                    next_index += 1
-                done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for future in done:
-                    index = pending.pop(future)
-                    try:
-                        result, elapsed = future.result()
-                    except Exception as error:
-                        raise _failed(keys[index], error) from error
-                    yield index, result, elapsed
-        finally:
-            for future in pending:
-                future.cancel()
+        yield from windowed_results(
+            keys,
+            2 * max_workers,
+            submit=lambda key: pool.submit(timed_call, run_function, key),
+            wait_any=lambda futures: wait(futures, return_when=FIRST_COMPLETED)[0],
+            fetch=lambda future: future.result(),
+            cancel_queued=lambda future: future.cancel(),  # True only for a run not started yet
+            cancel=lambda future: future.cancel(),
+            skip=skip,
+        )
+
+
+def _ray_result(ray: Any, ref: Any) -> tuple[dict[str, Any], float]:
+    """``ray.get``, raising a failed task's own exception (Ray's wrapper, with the remote traceback,
+    chained to it) so that the message names the run's error as the local pool does."""
+    try:
+        return ray.get(ref)
+    except ray.exceptions.RayTaskError as error:
+        if isinstance(error.cause, Exception):
+            raise error.cause from error
+        raise
 
 
 def ray_results(
@@ -76,7 +147,8 @@ def ray_results(
     keys: Sequence[dict[str, Any]],
     address: str | None = None,
     init_kwargs: dict[str, Any] | None = None,
-) -> Iterator[tuple[int, dict, float]]:
+    skip: Callable[[int], bool] = lambda index: False,
+) -> Iterator[tuple[int, dict | None, float]]:
     """Run the keys as Ray tasks (one CPU each) on the cluster at ``address``.
 
     ``address=None`` starts (and afterwards stops) a local Ray instance; ``"auto"`` joins the
@@ -91,22 +163,19 @@ def ray_results(
     started_here = not ray.is_initialized()
     if started_here:
         ray.init(address=address, **(init_kwargs or {}))
-    pending: dict[Any, int] = {}
     try:
         remote_call = ray.remote(num_cpus=1)(timed_call)
         function_ref = ray.put(run_function)
-        pending = {remote_call.remote(function_ref, key): index for index, key in enumerate(keys)}
-        while pending:
-            done, _ = ray.wait(list(pending), num_returns=1)
-            for ref in done:
-                index = pending.pop(ref)
-                try:
-                    result, elapsed = ray.get(ref)
-                except Exception as error:
-                    raise _failed(keys[index], error) from error
-                yield index, result, elapsed
+        yield from windowed_results(
+            keys,
+            2 * max(1, int(ray.cluster_resources().get("CPU", 1))),
+            submit=lambda key: remote_call.remote(function_ref, key),
+            wait_any=lambda refs: ray.wait(refs, num_returns=1)[0],
+            fetch=lambda ref: _ray_result(ray, ref),
+            cancel_queued=lambda ref: False,  # Ray cannot tell queued from running: all of the window finish
+            cancel=lambda ref: ray.cancel(ref, force=True),
+            skip=skip,
+        )
     finally:
-        for ref in pending:
-            ray.cancel(ref, force=True)
         if started_here:
             ray.shutdown()

@@ -2,7 +2,10 @@
 
 On start it reads the results file and skips every run whose id is already there, so a killed
 sweep, rerun with the same grid, does only the missing runs: finished runs are neither lost nor
-duplicated. A tqdm bar counts runs (finished ones included).
+duplicated. Before each run starts it looks again, and each write checks the id under a lock, so
+two sweeps of one grid into one file share the work and never write a run twice. A run that fails
+stops the sweep once the runs under way have finished and been saved. A tqdm bar counts runs
+(finished ones included).
 """
 
 from __future__ import annotations
@@ -57,28 +60,37 @@ def run_sweep(
     results = ResultsFile(results_path)
     done = {record["id"]: record for record in results.read() if record["id"] in set(ids)}
     todo = [k for k, i in zip(keys, ids) if i not in done]
+    todo_ids = [run_id(k) for k in todo]
+
+    def finished_elsewhere(index: int) -> bool:
+        """Whether another sweep into the same file has finished this run since we started."""
+        return todo_ids[index] in results.refresh()
+
     bar = tqdm(total=len(keys), initial=len(keys) - len(todo), desc=description, unit="run", disable=not progress_bar)
     try:
         if not todo:
             stream = iter(())
         elif backend == "ray":
-            stream = ray_results(run_function, todo, ray_address, ray_init_kwargs)
+            stream = ray_results(run_function, todo, ray_address, ray_init_kwargs, skip=finished_elsewhere)
         elif max_workers == 1:
-            stream = serial_results(run_function, todo)
+            stream = serial_results(run_function, todo, skip=finished_elsewhere)
         else:
-            stream = local_pool_results(run_function, todo, max_workers)
+            stream = local_pool_results(run_function, todo, max_workers, skip=finished_elsewhere)
         for index, result, elapsed in stream:
-            key = todo[index]
+            key, key_id = todo[index], todo_ids[index]
+            if result is None:  # finished by another sweep into the same file
+                done[key_id] = results.refresh()[key_id]
+                bar.update(1)
+                continue
             canonical_json(result)
             record = {
-                "id": run_id(key),
+                "id": key_id,
                 "key": key,
                 "result": result,
                 "elapsed_s": round(elapsed, 4),
                 "finished_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
             }
-            results.append(record)
-            done[record["id"]] = record
+            done[key_id] = results.append(record)  # the other sweep's record if it wrote this run first
             bar.update(1)
     finally:
         bar.close()

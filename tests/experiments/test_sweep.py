@@ -1,4 +1,6 @@
-"""The sweep runner: stable ids, append-as-you-go, resume after a kill, local pool and Ray."""
+"""The sweep runner: stable ids, append-as-you-go, resume after a kill, local pool and Ray; runs
+under way when one fails are saved; two sweeps into one file never write a run twice; a damaged
+results file stops the resume with its file and line."""
 
 from __future__ import annotations
 
@@ -13,7 +15,8 @@ from pathlib import Path
 import pytest
 
 from sb3_traces.sweep import ResultsFile, RunFailed, make_grid, run_id, run_sweep, settings_product
-from tests.experiments.sweep_functions import failing_run, square_run
+from sb3_traces.sweep.results_file import ResultsFileDamaged
+from tests.experiments.sweep_functions import failing_run, handshake_run, square_run
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -49,7 +52,8 @@ def test_partial_last_line_is_ignored_then_cut(tmp_path):
     results.append({"id": "a", "result": 1})
     with results.path.open("a") as handle:
         handle.write('{"id": "b", "res')  # a kill in the middle of a write
-    assert [r["id"] for r in results.read()] == ["a"]
+    with pytest.warns(UserWarning, match=r"r.jsonl, line 2: no newline .* its run is redone"):
+        assert [r["id"] for r in results.read()] == ["a"]
     results.append({"id": "c", "result": 3})
     assert [r["id"] for r in results.read()] == ["a", "c"]
     assert results.path.read_text().count("\n") == 2
@@ -117,12 +121,88 @@ def test_killed_sweep_resumes_keeping_finished_runs_without_duplicates(tmp_path)
     assert after[: len(before)] == before  # finished runs kept as they were
 
 
-def test_ray_backend_runs_a_small_grid_on_a_local_instance(tmp_path):
-    pytest.importorskip("ray", reason='the Ray path needs the ray extra: pip install "ray[default]"')
+@pytest.fixture(scope="module")
+def local_ray():
+    """One local Ray instance (2 CPUs) for the Ray tests of this module (run_sweep joins it)."""
+    ray = pytest.importorskip("ray", reason='the Ray path needs the ray extra: pip install "ray[default]"')
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield
+    ray.shutdown()
+
+
+def test_ray_backend_runs_a_small_grid_on_a_local_instance(tmp_path, local_ray):
     keys = make_grid(["a", "b"], ["d"], range(3))
-    records = run_sweep(
-        square_run, keys, tmp_path / "r.jsonl", backend="ray", progress_bar=False,
-        ray_init_kwargs={"num_cpus": 2, "include_dashboard": False, "log_to_driver": False},
-    )
+    records = run_sweep(square_run, keys, tmp_path / "r.jsonl", backend="ray", progress_bar=False)
     assert [r["result"]["square"] for r in records] == [0, 1, 4] * 2
     assert len(ResultsFile(tmp_path / "r.jsonl").read()) == 6
+
+
+# ---------------------------------------------------------------- a failure keeps the runs under way
+@pytest.mark.parametrize("backend", ["local", "ray"])
+def test_runs_under_way_when_one_fails_are_saved(tmp_path, backend, request):
+    """Seed 1 fails while seed 0 is running (a handshake through marker files); seed 0 finishes
+    after the failure and must be saved (it was lost before). No run starts after the failure
+    beyond those already handed to the backend."""
+    if backend == "ray":
+        request.getfixturevalue("local_ray")
+    path = tmp_path / "r.jsonl"
+    keys = make_grid(["a"], ["d"], range(12), [{"dir": str(tmp_path)}])
+    with pytest.raises(RunFailed, match="'seed': 1.*ArithmeticError: seed 1 is unlucky"):
+        run_sweep(handshake_run, keys, path, backend=backend, max_workers=2, progress_bar=False)
+    saved = {r["key"]["seed"]: r["result"]["square"] for r in ResultsFile(path).read()}
+    assert 0 in saved and 1 not in saved
+    assert all(square == seed**2 for seed, square in saved.items())
+    assert len(saved) <= 4  # the window of 2 x 2 workers: nothing new was started after the failure
+
+
+# ---------------------------------------------------------------- two sweeps into one file
+def test_a_second_writer_of_a_run_gets_the_first_record_and_writes_nothing(tmp_path):
+    first, second = ResultsFile(tmp_path / "r.jsonl"), ResultsFile(tmp_path / "r.jsonl")
+    assert second.read() == []
+    first.append({"id": "x", "result": 1})
+    assert second.append({"id": "x", "result": 2}) == {"id": "x", "result": 1}
+    assert second.append({"id": "y", "result": 3}) == {"id": "y", "result": 3}
+    assert [r["id"] for r in ResultsFile(tmp_path / "r.jsonl").read()] == ["x", "y"]
+
+
+CONCURRENT_SCRIPT = """
+import json, sys
+from sb3_traces.sweep import make_grid, run_sweep
+from tests.experiments.sweep_functions import square_run
+keys = make_grid(["a"], ["d"], range(12), [{"sleep": 0.1}])
+records = run_sweep(square_run, keys, sys.argv[1], max_workers=1, progress_bar=False)
+print(json.dumps([r["result"]["square"] for r in records]))
+"""
+
+
+def test_two_sweeps_of_one_grid_at_once_write_each_run_once(tmp_path):
+    """Two processes sweep the same grid into one file at the same time (in-process runs: the lock
+    and the id check at write time are the same for every backend)."""
+    path = tmp_path / "r.jsonl"
+    sweeps = [
+        subprocess.Popen([sys.executable, "-c", CONCURRENT_SCRIPT, str(path)], cwd=REPO,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        for _ in range(2)
+    ]
+    outputs = [sweep.communicate(timeout=300) for sweep in sweeps]
+    for sweep, (out, err) in zip(sweeps, outputs):
+        assert sweep.returncode == 0, err
+        assert json.loads(out) == [s * s for s in range(12)]
+    lines = path.read_text().splitlines()
+    assert len(lines) == 12 and len({json.loads(line)["id"] for line in lines}) == 12
+
+
+# ---------------------------------------------------------------- a damaged file stops the resume
+@pytest.mark.parametrize(
+    "damage, problem",
+    [('{"id": "b", "res\n', "not JSON"), ("[1, 2]\n", "not a record with an 'id'"), ("\x00" * 40 + "\n", "not JSON")],
+)
+def test_a_damaged_line_stops_the_resume_naming_file_and_line(tmp_path, damage, problem):
+    path = tmp_path / "r.jsonl"
+    keys = make_grid(["a"], ["d"], range(4))
+    run_sweep(square_run, keys[:3], path, max_workers=1, progress_bar=False)
+    lines = path.read_text().splitlines(keepends=True)
+    path.write_text(lines[0] + damage + lines[2])  # line 2 damaged, line 3 intact
+    with pytest.raises(ResultsFileDamaged, match=rf"r.jsonl, line 2: {problem}.*delete it \(its run is then redone\)"):
+        run_sweep(square_run, keys, path, max_workers=1, progress_bar=False)
+    assert path.read_text() == lines[0] + damage + lines[2]  # left as it was
