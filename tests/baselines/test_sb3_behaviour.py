@@ -9,6 +9,7 @@ import pytest
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.monitor import Monitor
 
 import sb3_traces
 from sb3_traces import AHC, ALGOS, BOXES, QLambda, SarsaLambda
@@ -16,6 +17,7 @@ from sb3_traces.boxes.kernel import allocate_boxes_state, boxes_step
 from sb3_traces.common.traces import CONTINUING
 from sb3_traces.policies import ActorCriticTablePolicy, BoxesTablePolicy
 from sb3_traces.policies.boxes_table import BoxesTable
+from tests.core.tiny_envs import RecordSteps
 
 CARTPOLE = "NoisyCartPoleBoxes-v0"
 CONFIGS = {
@@ -98,17 +100,59 @@ def test_predict_evaluate_and_callback_stop(name):
     assert action.shape == () and state is None
     assert model.predict(np.array([3, 4, 5]))[0].shape == (3,)
     assert model.q_table.shape == (162, 2)
-    mean_reward, _ = evaluate_policy(model, model.get_env(), n_eval_episodes=2)
-    assert mean_reward <= 0.0
+    rewards, lengths = evaluate_policy(model, Monitor(seeded(cartpole(), 11)), n_eval_episodes=3, return_episode_rewards=True)
+    by_hand = roll_out_greedy(model, seeded(cartpole(), 11), n_episodes=3)
+    assert list(zip(rewards, lengths)) == by_hand
+    assert all(reward == -1.0 for reward, _ in by_hand)  # every trial ends in a failure, which scores -1, long before the limit
+
+
+def seeded(env, seed):
+    env.reset(seed=seed)
+    return env
+
+
+def roll_out_greedy(model, env, n_episodes):
+    """(return, length) of each episode of ``predict(deterministic=True)``, the first continuing the
+    env's seeded generator (as evaluate_policy's VecEnv does after its own first reset)."""
+    episodes = []
+    for _ in range(n_episodes):
+        obs, _ = env.reset()
+        total, length, done = 0.0, 0, False
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(int(model.predict(obs, deterministic=True)[0]))
+            total, length, done = total + reward, length + 1, terminated or truncated
+        episodes.append((total, length))
+    return episodes
+
+
+def replayed(cls, kwargs, steps_per_env, n_states):
+    """The class's step rule fed the recorded steps as learn() feeds a 2-env VecEnv (env 0, then
+    env 1, every step) on a fresh table, with one learner state per env, or, if ``n_states`` is 1,
+    with env 1's steps sent to env 0's state (one learner state shared by both)."""
+    model = cls(cartpole(), seed=0, **kwargs)
+    table, state = model.policy.learning_table, model._allocate_learner_state(n_states)
+    beta = float(model.lr_schedule(1.0))
+    for env_steps in zip(*steps_per_env):
+        for e, (s, a, _, r, outcome, s_next) in enumerate(env_steps):
+            cls.step_function(table, state, e % n_states, s, a, True, r, outcome, s_next, beta, model.gamma)
+    return tables_of(model)
 
 
 @pytest.mark.parametrize("name", ["boxes", "ahc", "sarsa_lambda"])
 def test_vec_env_keeps_one_learner_state_per_env(name):
+    """Two cart-poles, one table: learn() gives the table of the rule applied env by env with one
+    learner state (traces, trial statistics, pending step) per env, and not the table of a single
+    state shared by the two."""
     cls, kwargs = CONFIGS[name]
-    vec_env = make_vec_env(CARTPOLE, n_envs=2, seed=0, env_kwargs={"noise_level": 0.03})
+    vec_env = make_vec_env(CARTPOLE, n_envs=2, seed=0, env_kwargs={"noise_level": 0.03}, wrapper_class=RecordSteps)
     model = cls(vec_env, seed=0, **kwargs).learn(2_000)
-    assert all(array.shape[0] == 2 for array in model._learner_state if isinstance(array, np.ndarray))
-    assert any(t.any() for t in tables_of(model))
+    steps = [vec_env.envs[e].get_wrapper_attr("steps") for e in range(2)]
+    assert len(steps[0]) == len(steps[1]) == 1_000
+    assert all(sum(step[4] != 0 for step in env_steps) >= 5 for env_steps in steps), "each env needs trial ends"
+    assert all(x.shape[0] == 2 for x in model._learner_state if isinstance(x, np.ndarray))
+    for learnt, expected in zip(tables_of(model), replayed(cls, kwargs, steps, n_states=2)):
+        np.testing.assert_array_equal(learnt, expected)
+    assert not all(np.array_equal(a, b) for a, b in zip(tables_of(model), replayed(cls, kwargs, steps, n_states=1)))
 
 
 def test_registry_names_and_policies():

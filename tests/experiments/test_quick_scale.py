@@ -1,14 +1,23 @@
-"""Each experiment's quick scale runs end to end (as the README's main job does) and writes its
-raw results, report and figures; rerunning finds every run done and does nothing twice."""
+"""Each experiment's quick scale runs end to end (as the README's main job does), and what its files
+say is what the learners give: the raw results equal runs made here directly for the same seeds
+(the compiled runner, or ``learn()``), the report's numbers are those results, the exploration rule
+chose what the tuning runs say, and rerunning finds every run done and does nothing twice.
+No learning outcome is written into these tests: only agreement between two ways of getting it."""
 
 from __future__ import annotations
 
 import json
 
+import gymnasium as gym
+import numpy as np
 import pytest
 
 from benchmarks import cartpole, hexapod, nonmarkov
 from benchmarks.experiment_cli import SweepOptions
+from benchmarks.nonmarkov_reference import deterministic, memoryless_payoff
+from benchmarks.stats import format_ci
+from sb3_traces.registry import ALGOS
+from sb3_traces.runner import cartpole_robustness, run_cartpole, run_nonmarkov
 
 SERIAL = SweepOptions(workers=1, progress_bar=False)  # in-process: no pool start-up in the test
 
@@ -21,27 +30,105 @@ def _is_png(path):
     return path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def _table_row(report: str, first_cell: str, after: str = "") -> list[str]:
+    """The cells of the first Markdown table row starting with ``first_cell`` (after the text ``after``)."""
+    for line in report[report.index(after):].splitlines():
+        if line.startswith(f"| {first_cell} |"):
+            return [cell.strip() for cell in line.strip("|").split("|")]
+    raise AssertionError(f"no row {first_cell!r} in the report")
+
+
+def _first_greedy(table: np.ndarray) -> str:
+    return "".join(str(int(np.flatnonzero(row == row.max())[0])) for row in table)
+
+
 def test_nonmarkov_quick(tmp_path):
     records = nonmarkov.run("quick", tmp_path, SERIAL)
     keys, _ = nonmarkov.make_keys("quick")
     assert len(records) == len(keys) == len(_lines(tmp_path / "results.jsonl"))
     report = (tmp_path / "report.md").read_text()
     assert "| random policy | -0.2750 |" in report and "| optimal policy (history-aware) | 1.0000 |" in report
-    assert "**mean ± 95 % CI**" in report and _is_png(tmp_path / "payoff_curves.png")
+    assert _is_png(tmp_path / "payoff_curves.png")
+    payoffs = {}  # (algorithm, seed) -> mean payoff
     for record in records:
-        result = record["result"]
-        assert -2.0 <= result["mean_payoff"] <= 1.0 and len(result["curve"]) == 1_000 // nonmarkov.BLOCK
+        name, seed, result = record["key"]["algorithm"], record["key"]["seed"], record["result"]
+        settings = record["key"]["settings"]
+        if name in nonmarkov.TABULAR:  # the same run in the compiled runner
+            run = run_nonmarkov(name, seed, trials=settings["trials"], **settings["hyper"])
+            # the runner sums the rewards as the learner sees them, rounded to float32 (-0.1 is
+            # -0.10000000149...), the benchmark as the env gives them: equal to ~1e-9
+            assert result["mean_payoff"] == pytest.approx(run.mean_payoff, rel=0, abs=1e-6)
+            assert result["curve"] == [round(float(b), 4) for b in run.payoffs.reshape(-1, nonmarkov.BLOCK).mean(axis=1)]
+            if isinstance(run.table, np.ndarray):  # a Q-table: the greedy policy is its first maximal action
+                assert result["greedy_policy"] == _first_greedy(run.table)
+        else:  # SB3's: the fields of one run agree with each other
+            assert np.mean(result["curve"]) == pytest.approx(result["mean_payoff"], abs=5e-5)
+        assert result["greedy_payoff"] == memoryless_payoff(deterministic(tuple(map(int, result["greedy_policy"]))))
+        payoffs[(name, seed)] = result["mean_payoff"]
+    names = list(dict.fromkeys(name for name, _ in payoffs))
+    seeds = sorted({seed for _, seed in payoffs})
+    for seed in seeds:
+        assert _table_row(report, str(seed)) == [str(seed), *[f"{payoffs[(n, seed)]:.3f}" for n in names]]
+    ci_row = _table_row(report, "**mean ± 95 % CI**")
+    assert ci_row[1:] == [format_ci([payoffs[(n, s)] for s in seeds]) for n in names]
     assert nonmarkov.run("quick", tmp_path, SERIAL) == records  # resumed: nothing rerun
+
+
+class ForwardCounts(gym.Wrapper):
+    def __init__(self, env):
+        super().__init__(env)
+        self.counts = []
+
+    def step(self, action):
+        out = self.env.step(action)
+        self.counts.append(out[4]["forward_mickeys"])
+        return out
+
+
+def _windows(counts, steps):
+    return np.asarray(counts[:steps], dtype=float).reshape(-1, hexapod.WINDOW).sum(axis=1).tolist()
+
+
+def _chosen_temperatures(tuning, score, lower_is_better=False):
+    """Per learner, the tried T with the best mean score over its tuning runs (ties: the larger T)."""
+    by = {}
+    for record in tuning:
+        by.setdefault(record["key"]["algorithm"], {}).setdefault(record["key"]["settings"]["hyper"]["temperature"], []).append(
+            score(record))
+    sign = -1.0 if lower_is_better else 1.0
+    return {name: max(scores, key=lambda t: (sign * np.mean(scores[t]), t)) for name, scores in by.items()}
 
 
 def test_hexapod_quick(tmp_path):
     records = hexapod.run("quick", tmp_path, SERIAL)
     report = (tmp_path / "report.md").read_text()
-    assert "| gait |" in report and "chosen T" in report and _is_png(tmp_path / "forward_mickeys.png")
+    assert _is_png(tmp_path / "forward_mickeys.png")
     gait = [r["result"] for r in records if r["key"]["algorithm"] == "gait"]
     random = [r["result"] for r in records if r["key"]["algorithm"] == "random"]
     assert min(g["online_mean"] for g in gait) > max(r["online_mean"] for r in random)  # the gait walks
-    assert all(len(r["result"]["curve"]) == 3_000 // hexapod.WINDOW for r in records)
+    tuning = _lines(tmp_path / "tuning.jsonl")
+    chosen = _chosen_temperatures(tuning, lambda r: r["result"]["online_mean"])
+    for name, temperature in chosen.items():
+        assert _table_row(report, name, after="## Exploration")[-1] == f"{temperature}"
+    steps = hexapod.SCALES["quick"]["steps"]
+    for record in records:  # each tabular run and each gait run again, here, directly
+        name, seed = record["key"]["algorithm"], record["key"]["seed"]
+        env = ForwardCounts(gym.make("Hexapod-v0"))
+        if name in hexapod.LEARNERS:
+            assert record["key"]["settings"]["hyper"]["temperature"] == chosen[name]
+            ALGOS[name](env, seed=seed, **record["key"]["settings"]["hyper"]).learn(steps)
+        elif name == "gait":
+            from sb3_traces.envs import alternating_tripod_gait
+
+            observation, _ = env.reset(seed=seed)
+            for _ in range(steps):
+                observation, _, terminated, truncated, _ = env.step(alternating_tripod_gait(observation))
+                if terminated or truncated:
+                    observation, _ = env.reset()
+        else:
+            continue
+        assert record["result"]["curve"] == _windows(env.counts, steps), f"{name} seed {seed}"
+        assert record["result"]["online_mean"] == np.mean(record["result"]["curve"])
 
 
 def test_cartpole_quick(tmp_path):
@@ -51,12 +138,38 @@ def test_cartpole_quick(tmp_path):
     assert _is_png(tmp_path / "learning_time.png") and _is_png(tmp_path / "robustness.png")
     names = {r["key"]["algorithm"] for r in records}
     assert {"boxes", "ahc", "qlearning", "ptrace", "qtrace", "ctrace", "dqn"} <= names
+    config = cartpole.SCALES["quick"]
+    tuning = _lines(tmp_path / "tuning.jsonl")
+    chosen = _chosen_temperatures(  # one tuning seed: its median is its score
+        tuning, lambda r: config["max_trials"] if r["result"]["censored"] else r["result"]["trials_to_criterion"], lower_is_better=True)
+    for name, temperature in chosen.items():
+        assert _table_row(report, name, after="## Exploration")[-1] == f"{temperature}"
     for record in records:
         result = record["result"]
         assert result["censored"] == (result["trials_to_criterion"] is None)
-        assert 0 <= result["robustness"] <= cartpole.RESTARTS
         if result["censored"]:
             assert result["robustness"] == 0
+    # one cell of every tabular learner again, here, in the compiled runner: the results and the report's cell
+    model, level = "proportional", config["levels"][-1]
+    header = _table_row(report, "noise", after=f"### Noise model: {model}")
+    time_row = _table_row(report, f"{level:.0%}", after=f"### Noise model: {model}")
+    for name in [*cartpole.OWN_EXPLORATION, *cartpole.BOLTZMANN_LEARNERS]:
+        cell = [r for r in records if r["key"]["algorithm"] == name and r["key"]["domain"] == cartpole.DOMAIN
+                and r["key"]["settings"]["noise_model"] == model and r["key"]["settings"]["noise_level"] == level]
+        assert sorted(r["key"]["seed"] for r in cell) == list(config["seeds"])
+        hyper = {"temperature": chosen[name]} if name in chosen else {}
+        direct = []
+        for record in sorted(cell, key=lambda r: r["key"]["seed"]):
+            seed = record["key"]["seed"]
+            run = run_cartpole(name, seed, noise_model=model, noise_level=level, criterion=cartpole.CRITERION,
+                               max_trials=config["max_trials"], max_total_steps=config["max_steps"], **hyper)
+            robustness = 0 if run.censored else cartpole_robustness(
+                run, name, 1_000_000 + seed, noise_model=model, noise_level=level, restarts=cartpole.RESTARTS,
+                criterion=cartpole.CRITERION)
+            direct.append({"trials_to_criterion": run.trials_to_criterion, "censored": run.censored, "trials": run.trials,
+                           "steps": run.steps, "robustness": robustness})
+            assert record["result"] == direct[-1], f"{name} seed {seed}"
+        assert time_row[header.index(name)] == cartpole._median_text(direct)
 
 
 @pytest.mark.slow
