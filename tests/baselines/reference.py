@@ -84,15 +84,19 @@ def peng_q_lambda(q, episodes, alpha, gamma, lam):
 
 
 def ahc(w, v, episodes, alpha, beta, gamma, lambda_w, lambda_v):
-    """Sutton's pole.c with two actions (``w`` the actor's weight per box, ``v`` the critic's value):
+    """Sutton's pole.c (``w`` the actor's weights, ``v`` the critic's value per box):
     e[s] += (1 - lambda_w)(y - 0.5); xbar[s] += 1 - lambda_v; rhat = r + gamma v[s'] - v[s], with
     v[s'] = 0 at a failure (termination) and v of the final observation at a time limit; then every
     box: w += alpha rhat e, v += beta rhat xbar, e *= lambda_w, xbar *= lambda_v. Traces start at
-    zero in every episode."""
+    zero in every episode. Two actions: ``w`` has one weight per box; n > 2 actions: ``w`` has a
+    preference per box and action and ``e[s, b] += (1 - lambda_w)(1[b = y] - 1/n)``."""
     for episode in episodes:
         e, xbar = np.zeros_like(w), np.zeros_like(v)
         for s, a, _, r, outcome, s_next in episode:
-            e[s] += (1 - lambda_w) * (a - 0.5)
+            if w.ndim == 1:
+                e[s] += (1 - lambda_w) * (a - 0.5)
+            else:
+                e[s] += (1 - lambda_w) * (np.eye(w.shape[1])[a] - 1.0 / w.shape[1])
             xbar[s] += 1 - lambda_v
             rhat = r + gamma * (0.0 if outcome == TERMINATED else v[s_next]) - v[s]
             w += alpha * rhat * e

@@ -14,9 +14,10 @@ from stable_baselines3.common.monitor import Monitor
 import sb3_traces
 from sb3_traces import AHC, ALGOS, BOXES, QLambda, SarsaLambda
 from sb3_traces.boxes.kernel import allocate_boxes_state, boxes_step
-from sb3_traces.common.traces import CONTINUING
+from sb3_traces.common.traces import CONTINUING, TRUNCATED
 from sb3_traces.policies import ActorCriticTablePolicy, BoxesTablePolicy
 from sb3_traces.policies.boxes_table import BoxesTable
+from tests.baselines import reference
 from tests.core.tiny_envs import RecordSteps
 
 CARTPOLE = "NoisyCartPoleBoxes-v0"
@@ -164,9 +165,16 @@ def test_registry_names_and_policies():
 
 
 def test_ahc_with_four_actions_learns_softmax_preferences():
-    model = AHC("Hexapod-v0", seed=0).learn(300)
+    """On the hexapod (4 actions, continuing, a 1,000-step time limit) the preferences and values
+    are those of pole.c's loops generalised to softmax, replayed on the recorded steps."""
+    env = RecordSteps(gym.make("Hexapod-v0"))
+    model = AHC(env, seed=0, actor_learning_rate=1.0).learn(1_200)
     assert model.policy.w.shape == (1024, 4) and model.q_table.shape == (1024, 4)
-    assert model.policy.w.data.abs().sum() > 0
+    assert [step[4] for step in env.steps].count(TRUNCATED) == 1
+    w, v = reference.ahc(np.zeros((1024, 4)), np.zeros(1024), env.episodes, 1.0, 0.5, 0.95, 0.9, 0.8)
+    np.testing.assert_allclose(model.policy.w.data.numpy(), w, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(model.policy.state_values, v, rtol=1e-10, atol=1e-12)
+    assert np.count_nonzero(w) > 100
 
 
 def test_ahc_two_action_preferences_are_pole_c_weights():
