@@ -39,7 +39,8 @@ def _values_of(setting: Setting, name: str, algorithm: str) -> Iterator[tuple[fl
     """``(progress, value)``: ``(None, value)`` for a number, a schedule's value at every point of
     ``PROGRESS_GRID`` for a schedule."""
     if not callable(setting):
-        yield None, _number(setting, name, algorithm, expected="a number or a schedule (a function of the progress remaining)")
+        expected = "a number or a schedule (a function of the progress remaining)"
+        yield None, _number(setting, name, algorithm, expected=expected)
         return
     for progress in PROGRESS_GRID:
         p = float(progress)
@@ -56,7 +57,10 @@ def _values_of(setting: Setting, name: str, algorithm: str) -> Iterator[tuple[fl
 def _at(progress: float | None) -> str:
     if progress is None:
         return ""
-    return f" at progress remaining {progress:g} (a schedule is evaluated from 1 at the start of learn() to 0 at its end)"
+    return (
+        f" at progress remaining {progress:g} (a schedule is evaluated from 1 at the start of learn() to 0 "
+        "at its end)"
+    )
 
 
 def check_learning_rate(learning_rate: Setting, algorithm: str) -> None:

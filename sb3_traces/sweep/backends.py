@@ -2,9 +2,9 @@
 
 Both yield ``(index, result, elapsed_s)`` as each run finishes, in completion order, with a bounded
 number of runs in flight; a key that ``skip(index)`` says another sweep has finished meanwhile is
-yielded as ``(index, None, 0.0)`` without running. When a run fails, the runs already under way still finish and are
-yielded before :class:`RunFailed` is raised. The run function must be importable by name (a
-module-level function), as pickling to a worker requires.
+yielded as ``(index, None, 0.0)`` without running. When a run fails, the runs already under way
+still finish and are yielded before :class:`RunFailed` is raised. The run function must be
+importable by name (a module-level function), as pickling to a worker requires.
 """
 
 from __future__ import annotations

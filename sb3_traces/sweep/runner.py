@@ -60,7 +60,7 @@ def run_sweep(
     results = ResultsFile(results_path)
     done = {record["id"]: record for record in results.read() if record["id"] in set(ids)}
     todo = [k for k, i in zip(keys, ids) if i not in done]
-    todo_ids = [run_id(k) for k in todo]
+    todo_ids = [i for i in ids if i not in done]
 
     def finished_elsewhere(index: int) -> bool:
         """Whether another sweep into the same file has finished this run since we started."""

@@ -101,10 +101,11 @@ def test_predict_evaluate_and_callback_stop(name):
     assert action.shape == () and state is None
     assert model.predict(np.array([3, 4, 5]))[0].shape == (3,)
     assert model.q_table.shape == (162, 2)
-    rewards, lengths = evaluate_policy(model, Monitor(seeded(cartpole(), 11)), n_eval_episodes=3, return_episode_rewards=True)
+    env = Monitor(seeded(cartpole(), 11))
+    rewards, lengths = evaluate_policy(model, env, n_eval_episodes=3, return_episode_rewards=True)
     by_hand = roll_out_greedy(model, seeded(cartpole(), 11), n_episodes=3)
     assert list(zip(rewards, lengths)) == by_hand
-    assert all(reward == -1.0 for reward, _ in by_hand)  # every trial ends in a failure, which scores -1, long before the limit
+    assert all(reward == -1.0 for reward, _ in by_hand)  # every trial fails (-1), long before the time limit
 
 
 def seeded(env, seed):

@@ -85,8 +85,10 @@ def test_out_of_range_observation_is_caught_before_the_table():
         ({"learning_rate": lambda p: 1.5 if 0.4 < p < 0.6 else 0.5},
          r"learning_rate \(beta\) must be in \(0, 1\], got 1.5 at progress remaining 0.599"),
         # T = 1 at both ends, 1 - 6 p (1 - p) <= 0 for p <= 0.7887
-        ({"temperature": lambda p: 1.0 - 6.0 * p * (1.0 - p)}, "temperature must be > 0 and finite, got .* at progress remaining 0.788 "),
-        ({"epsilon": lambda p: float("nan") if 0.2 < p < 0.3 else 0.1}, r"epsilon must be in \[0, 1\], got nan at progress remaining 0.299"),
+        ({"temperature": lambda p: 1.0 - 6.0 * p * (1.0 - p)},
+         "temperature must be > 0 and finite, got .* at progress remaining 0.788 "),
+        ({"epsilon": lambda p: float("nan") if 0.2 < p < 0.3 else 0.1},
+         r"epsilon must be in \[0, 1\], got nan at progress remaining 0.299"),
     ],
 )
 def test_a_schedule_is_checked_between_its_ends(kwargs, message):
@@ -102,7 +104,8 @@ def test_a_schedule_set_after_construction_is_checked_by_learn():
 
 
 def test_a_schedule_that_raises_names_the_progress():
-    with pytest.raises(ValueError, match="the learning_rate schedule raised ZeroDivisionError: .* at progress remaining 0.5"):
+    message = "the learning_rate schedule raised ZeroDivisionError: .* at progress remaining 0.5"
+    with pytest.raises(ValueError, match=message):
         CTrace(TwoStepMDP(), learning_rate=lambda p: min(1.0, abs(1.0 / (p - 0.5))))
 
 
@@ -122,11 +125,13 @@ def test_q_init_must_be_finite(q_init):
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        ({"learning_rate": "0.5"}, r"learning_rate must be a number or a schedule .*got the string '0.5'.*float\('0.5'\)"),
+        ({"learning_rate": "0.5"},
+         r"learning_rate must be a number or a schedule .*got the string '0.5'.*float\('0.5'\)"),
         ({"temperature": "2.0"}, r"temperature must be a number or a schedule .*got the string '2.0'"),
         ({"gamma": "0.99"}, r"gamma must be a number, got the string '0.99'"),
         ({"q_init": "1"}, r"q_init must be a number, got the string '1'"),
-        ({"epsilon": lambda p: "0.1"}, r"the epsilon schedule's value at progress remaining 1 must be a number, got the string '0.1'"),
+        ({"epsilon": lambda p: "0.1"},
+         r"the epsilon schedule's value at progress remaining 1 must be a number, got the string '0.1'"),
     ],
 )
 def test_strings_get_a_hint_to_convert(kwargs, message):
@@ -141,7 +146,9 @@ def test_learn_with_a_string_step_count_says_to_convert_it():
     assert model.num_timesteps == 0
 
 
-@pytest.mark.parametrize("steps, message", [(100.5, "must be a whole number"), (-5, "must be >= 0"), (float("nan"), "whole number")])
+@pytest.mark.parametrize(
+    "steps, message", [(100.5, "must be a whole number"), (-5, "must be >= 0"), (float("nan"), "whole number")]
+)
 def test_learn_refuses_a_step_count_that_is_no_count(steps, message):
     with pytest.raises(ValueError, match=message):
         CTrace(TwoStepMDP(), seed=0).learn(steps)

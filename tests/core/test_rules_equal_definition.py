@@ -82,8 +82,9 @@ def run_side_by_side(rule, q0, n_envs, steps, gamma):
                                 (0, 0, None, 2.0, TERMINATED, 0, 0.5)], 0.9),
 )
 @example(  # the learning rate moves inside a segment: the segment keeps 0.5, Q-Trace's 1-step update takes 0.1
-    case=(np.array([[1.0, 0.0], [0.0, 0.0]]), 1, [(0, 0, None, 1.0, CONTINUING, 1, 0.5), (0, 1, None, 0.0, CONTINUING, 0, 0.1),
-                                                  (0, 0, None, 2.0, TERMINATED, 0, 0.1)], 0.9),
+    case=(np.array([[1.0, 0.0], [0.0, 0.0]]), 1,
+          [(0, 0, None, 1.0, CONTINUING, 1, 0.5), (0, 1, None, 0.0, CONTINUING, 0, 0.1),
+           (0, 0, None, 2.0, TERMINATED, 0, 0.1)], 0.9),
 )
 def test_incremental_rule_equals_definition(rule, case):
     run_side_by_side(rule, *case)

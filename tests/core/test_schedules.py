@@ -52,11 +52,14 @@ class TableAfterEveryStep(BaseCallback):
         return True
 
 
-@pytest.mark.parametrize("algorithm, rule", [(PTrace, "ptrace"), (QTrace, "qtrace"), (CTrace, "ctrace"), (QLearning, "qlearning")])
+@pytest.mark.parametrize(
+    "algorithm, rule", [(PTrace, "ptrace"), (QTrace, "qtrace"), (CTrace, "ctrace"), (QLearning, "qlearning")]
+)
 def test_learning_rate_schedule_gives_every_step_its_beta(algorithm, rule):
     env = RecordSteps(loop_mdp())
     snapshots = TableAfterEveryStep()
-    model = algorithm(env, learning_rate=jumping_rate, gamma=GAMMA, temperature=0.7, seed=3).learn(STEPS, callback=snapshots)
+    model = algorithm(env, learning_rate=jumping_rate, gamma=GAMMA, temperature=0.7, seed=3)
+    model.learn(STEPS, callback=snapshots)
     steps = env.steps
     assert len(steps) == len(snapshots.tables) == STEPS
     assert {step[4] for step in steps} == {0, 1, 2}, "the run needs terminations and truncations"

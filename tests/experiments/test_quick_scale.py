@@ -58,7 +58,8 @@ def test_nonmarkov_quick(tmp_path):
             # the runner sums the rewards as the learner sees them, rounded to float32 (-0.1 is
             # -0.10000000149...), the benchmark as the env gives them: equal to ~1e-9
             assert result["mean_payoff"] == pytest.approx(run.mean_payoff, rel=0, abs=1e-6)
-            assert result["curve"] == [round(float(b), 4) for b in run.payoffs.reshape(-1, nonmarkov.BLOCK).mean(axis=1)]
+            blocks = run.payoffs.reshape(-1, nonmarkov.BLOCK).mean(axis=1)
+            assert result["curve"] == [round(float(b), 4) for b in blocks]
             if isinstance(run.table, np.ndarray):  # a Q-table: the greedy policy is its first maximal action
                 assert result["greedy_policy"] == _first_greedy(run.table)
         else:  # SB3's: the fields of one run agree with each other
@@ -93,8 +94,8 @@ def _chosen_temperatures(tuning, score, lower_is_better=False):
     """Per learner, the tried T with the best mean score over its tuning runs (ties: the larger T)."""
     by = {}
     for record in tuning:
-        by.setdefault(record["key"]["algorithm"], {}).setdefault(record["key"]["settings"]["hyper"]["temperature"], []).append(
-            score(record))
+        temperature = record["key"]["settings"]["hyper"]["temperature"]
+        by.setdefault(record["key"]["algorithm"], {}).setdefault(temperature, []).append(score(record))
     sign = -1.0 if lower_is_better else 1.0
     return {name: max(scores, key=lambda t: (sign * np.mean(scores[t]), t)) for name, scores in by.items()}
 
@@ -140,8 +141,10 @@ def test_cartpole_quick(tmp_path):
     assert {"boxes", "ahc", "qlearning", "ptrace", "qtrace", "ctrace", "dqn"} <= names
     config = cartpole.SCALES["quick"]
     tuning = _lines(tmp_path / "tuning.jsonl")
-    chosen = _chosen_temperatures(  # one tuning seed: its median is its score
-        tuning, lambda r: config["max_trials"] if r["result"]["censored"] else r["result"]["trials_to_criterion"], lower_is_better=True)
+    def trials_or_cap(record):
+        return config["max_trials"] if record["result"]["censored"] else record["result"]["trials_to_criterion"]
+
+    chosen = _chosen_temperatures(tuning, trials_or_cap, lower_is_better=True)  # one tuning seed: median = mean
     for name, temperature in chosen.items():
         assert _table_row(report, name, after="## Exploration")[-1] == f"{temperature}"
     for record in records:
@@ -166,8 +169,8 @@ def test_cartpole_quick(tmp_path):
             robustness = 0 if run.censored else cartpole_robustness(
                 run, name, 1_000_000 + seed, noise_model=model, noise_level=level, restarts=cartpole.RESTARTS,
                 criterion=cartpole.CRITERION)
-            direct.append({"trials_to_criterion": run.trials_to_criterion, "censored": run.censored, "trials": run.trials,
-                           "steps": run.steps, "robustness": robustness})
+            direct.append({"trials_to_criterion": run.trials_to_criterion, "censored": run.censored,
+                           "trials": run.trials, "steps": run.steps, "robustness": robustness})
             assert record["result"] == direct[-1], f"{name} seed {seed}"
         assert time_row[header.index(name)] == cartpole._median_text(direct)
 
