@@ -1,20 +1,25 @@
 """Experiment 3: the simulated hexapod learning to walk (EXPERIMENTS.md, domain 3).
 
-C-Trace against 1-step Q-learning on ``Hexapod-v0`` (1024 boxes, continuing task, truncated every
-1,000 steps by its TimeLimit), with the hand-crafted alternating-tripod gait and a random policy as
-reference lines and SB3's DQN, PPO, A2C on ``HexapodContinuous-v0`` (the same simulator observed
-through its 6 continuous variables; boxes would hide nothing from them but cost a one-hot of
-1,024) with the same budget of environment steps and the same 10 seeds at the paper scale. Metric: nett forward mickeys per 100 steps,
-on-line during training (exploration included), plus a greedy evaluation of 1,000 steps after it.
+C-Trace against 1-step Q-learning on ``Hexapod-v0`` (1,024 boxes), run as the paper's robot
+walked: continuing, without resets (the registered 1,000-step TimeLimit removed; the truncated
+protocol is kept as a labelled variant). Metric: nett forward mickeys per 100 steps, on-line
+during training (exploration included, the paper's figure 5), and the greedy policy's at
+checkpoints (1,000 steps without exploration or learning).
 
-Tabular settings: learning factor 0.5, gamma 0.9; the paper gives no temperature, so each learner's
-Boltzmann T comes from ``exploration_rule`` (grid ``TEMPERATURES``, tuning seeds 100+, score the
-mean on-line forward mickeys per 100 steps).
+The paper gives no initial Q, temperature or gamma: ``hexapod_rule`` picks them for both learners
+by one rule on tuning seeds 100+ from a grid (q_init as a multiple of the gait's discounted value,
+T, gamma), and the same grid on the reported seeds 0-9 is the sensitivity study. References: the
+deterministic gait, the gait under the learners' exploration (``hexapod_gait_values``), random
+actions and the best box policy found (``hexapod_best_box``); "comparable to the gait" is the
+threshold of ``hexapod_criteria``; ``hexapod_markov`` measures how non-Markov the boxes are.
+SB3's DQN, PPO and A2C on ``HexapodContinuous-v0`` are kept from their committed runs (truncated
+protocol, same budget and seeds: unaffected by the tabular tie rule).
 
-Writes ``tuning.jsonl``, ``results.jsonl``, ``report.md`` and ``forward_mickeys.png``::
+Writes ``references.jsonl``, ``tuning.jsonl``, ``grid.jsonl``, ``variants.jsonl``,
+``best_box.json``, ``markov.jsonl``, ``deep_baselines.jsonl``, ``report.md`` and figures::
 
-    python -m benchmarks.hexapod --scale quick     # 3,000 steps, seeds 0-1
-    python -m benchmarks.hexapod --scale paper     # 20,000 steps, seeds 0-9
+    python -m benchmarks.hexapod --scale quick     # 2,000 steps, a 2 x 2 grid, seeds 0-1
+    python -m benchmarks.hexapod --scale paper     # 20,000 steps, the full grid, seeds 0-9
 """
 
 from __future__ import annotations
@@ -25,214 +30,241 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
 
 from benchmarks.deep_baselines import DEEP_ALGOS, make_deep_model
 from benchmarks.experiment_cli import SweepOptions, experiment_main
-from benchmarks.exploration_rule import choose_temperatures
-from benchmarks.markdown import markdown_table
-from benchmarks.stats import format_ci, mean_ci
+from benchmarks.hexapod_analysis import LEARNERS
+from benchmarks.hexapod_best_box import find_best_box_policy
+from benchmarks.hexapod_gait_values import gait_values
+from benchmarks.hexapod_markov import markov_keys, run_markov
+from benchmarks.hexapod_rollouts import (
+    ENV_ID,
+    GAIT_TABLE,
+    WINDOW,
+    ForwardMickeys,
+    boltzmann_policy,
+    make_env,
+    per_window,
+    policy_from_string,
+    policy_string,
+    random_policy,
+    roll_out,
+    table_policy,
+)
+from benchmarks.hexapod_rule import per_learner_rule, q_init_for, setting_of, shared_rule, tuning_scores
 from sb3_traces.registry import ALGOS
 from sb3_traces.sweep import make_grid
 
-ENV_ID = "Hexapod-v0"
 DEEP_ENV_ID = "HexapodContinuous-v0"
-WINDOW = 100  # steps per performance window (the paper's unit)
 EVAL_STEPS = 1_000
-GAMMA = 0.9
-LEARNERS = ("ctrace", "qlearning")
-REFERENCES = ("gait", "random")
+LEARNING_RATE = 0.5
+#: reference lines: the deterministic gait, the gait under Boltzmann exploration over its own
+#: values, random actions, the best box policy found
+REFERENCES = ("gait", "gait_boltzmann", "random", "best_box")
+#: the old protocol's settings (q_init 0, gamma 0.9, each learner's T from the earlier rule)
+OLD_SETTINGS = {"ctrace": (0.0, 30.0, 0.9), "qlearning": (0.0, 3.0, 0.9)}
 SCALES = {
-    "quick": {"steps": 3_000, "seeds": range(2), "deep": ("dqn", "ppo"), "deep_seeds": range(2),
-              "temperatures": (3.0, 30.0), "tuning_seeds": range(100, 101), "tuning_steps": 2_000},
-    "paper": {"steps": 20_000, "seeds": range(10), "deep": DEEP_ALGOS, "deep_seeds": range(10),
-              "temperatures": (1.0, 3.0, 10.0, 30.0, 100.0), "tuning_seeds": range(100, 103), "tuning_steps": 5_000},
+    "quick": {"steps": 2_000, "seeds": range(2), "tuning_seeds": range(100, 101),
+              "q_multiples": (0.0, 1.0), "temperatures": (10.0, 30.0), "gammas": (0.9,),
+              "checkpoints": (1_000, 2_000), "model_steps": 5_000, "figure_steps": 2_000,
+              "deep": ("dqn", "ppo"), "deep_seeds": range(2), "deep_steps": 2_000,
+              "markov_steps": 5_000, "markov_seeds": range(1),
+              "hill_climb": {"seeds": (0,), "steps": 600, "passes": 1, "boxes": 4}},
+    "paper": {"steps": 20_000, "seeds": range(10), "tuning_seeds": range(100, 105),
+              "q_multiples": (0.0, 0.5, 1.0, 2.0), "temperatures": (3.0, 10.0, 30.0, 100.0),
+              "gammas": (0.9, 0.95, 0.99),
+              "checkpoints": (*range(1_000, 10_001, 1_000), 12_500, 15_000, 17_500, 20_000),
+              "model_steps": 100_000, "figure_steps": 10_000,
+              "deep": DEEP_ALGOS, "deep_seeds": range(10), "deep_steps": 20_000,
+              "markov_steps": 200_000, "markov_seeds": range(3),
+              "hill_climb": {"seeds": (0, 1, 2), "steps": 3_000, "passes": 2, "boxes": 60}},
 }
 
 
-class ForwardMickeys(gym.Wrapper):
-    """Keeps the mouse's forward count of every step (``info["forward_mickeys"]``)."""
+# --------------------------------------------------------------------------- one run
+class GreedyCheckpoints(BaseCallback):
+    """At each checkpoint step, runs the greedy policy of the table for ``EVAL_STEPS`` steps (a
+    separate env, no learning) and keeps its forward mickeys per 100 steps."""
 
-    def __init__(self, env: gym.Env) -> None:
-        super().__init__(env)
-        self.counts: list[int] = []
+    def __init__(self, checkpoints: list[int], seed: int, env_kwargs: dict[str, Any]) -> None:
+        super().__init__()
+        self.checkpoints, self.seed, self.env_kwargs = list(checkpoints), seed, env_kwargs
+        self.values: list[float] = []
 
-    def step(self, action):
-        observation, reward, terminated, truncated, info = self.env.step(action)
-        self.counts.append(info["forward_mickeys"])
-        return observation, reward, terminated, truncated, info
-
-
-def per_window(counts: list[int], steps: int) -> np.ndarray:
-    """Nett forward mickeys in each complete 100-step window of the first ``steps`` steps."""
-    data = np.asarray(counts[:steps], dtype=float)
-    return data[: data.size // WINDOW * WINDOW].reshape(-1, WINDOW).sum(axis=1)
-
-
-def roll_out(env: gym.Env, policy, steps: int, seed: int) -> None:
-    """Run ``policy(observation) -> action`` for ``steps`` steps, resetting at every episode end."""
-    observation, _ = env.reset(seed=seed)
-    for _ in range(steps):
-        observation, _, terminated, truncated, _ = env.step(policy(observation))
-        if terminated or truncated:
-            observation, _ = env.reset()
+    def _on_step(self) -> bool:
+        if len(self.values) < len(self.checkpoints) and self.num_timesteps == self.checkpoints[len(self.values)]:
+            greedy = np.argmax(self.model.q_table, axis=1)  # the first largest, as predict(deterministic=True)
+            seed = 1_000_000 + 1_000 * self.seed + len(self.values)
+            trajectory = roll_out(table_policy(greedy), EVAL_STEPS, seed, env_kwargs=self.env_kwargs)
+            self.values.append(float(per_window(trajectory.forward, EVAL_STEPS).mean()))
+        return True
 
 
-def reference_policy(name: str, seed: int):
-    """The hand-crafted gait, or uniformly random actions drawn from a seeded generator."""
-    if name == "gait":
-        from sb3_traces.envs import alternating_tripod_gait
+def learner_settings(multiple: float, temperature: float, gamma: float, steps: int, checkpoints,
+                     protocol: str = "continuing", env: dict[str, Any] | None = None) -> dict[str, Any]:
+    """A learner run's settings: every exploration setting explicit, q_init included."""
+    return {"steps": steps, "protocol": protocol, "env": env or {}, "q_init_multiple": float(multiple),
+            "checkpoints": [int(c) for c in checkpoints],
+            "hyper": {"learning_rate": LEARNING_RATE, "gamma": float(gamma), "temperature": float(temperature),
+                      "q_init": q_init_for(multiple, gamma)}}
 
-        return alternating_tripod_gait
-    rng = np.random.default_rng(seed)
-    return lambda observation: int(rng.integers(4))
 
-
-def run_hexapod(key: dict[str, Any]) -> dict[str, Any]:
-    """One run: train (or roll out a reference policy) and report forward mickeys per 100 steps."""
-    import sb3_traces  # noqa: F401  (registers the envs in a fresh worker)
-
-    name, seed, settings = key["algorithm"], key["seed"], key["settings"]
+def run_learner(name: str, seed: int, settings: dict[str, Any]) -> dict[str, Any]:
+    """Train C-Trace or QL; on-line curve, greedy checkpoints, share of non-policy actions."""
     steps = settings["steps"]
-    env = ForwardMickeys(gym.make(DEEP_ENV_ID if name in DEEP_ALGOS else ENV_ID))
-    if name in REFERENCES:
-        roll_out(env, reference_policy(name, seed), steps, seed)
-        curve = per_window(env.counts, steps)
-        return {"curve": curve.tolist(), "online_mean": float(curve.mean()), "greedy_eval": float(curve.mean())}
-    if name in DEEP_ALGOS:
-        model = make_deep_model(name, env, seed, steps)
-    else:
-        model = ALGOS[name](env, seed=seed, **settings["hyper"])
-    model.learn(total_timesteps=steps)
+    env = ForwardMickeys(make_env(settings["protocol"], **settings["env"]))
+    model = ALGOS[name](env, seed=seed, exploration="boltzmann", **settings["hyper"])
+    checkpoints = GreedyCheckpoints(settings["checkpoints"], seed, settings["env"])
+    model.learn(total_timesteps=steps, callback=checkpoints)
     curve = per_window(env.counts, steps)
-    evaluation = ForwardMickeys(gym.make(DEEP_ENV_ID if name in DEEP_ALGOS else ENV_ID))
-    roll_out(evaluation, lambda obs: int(np.asarray(model.predict(obs, deterministic=True)[0]).item()), EVAL_STEPS, 10_000 + seed)
+    stats = model._stats
     return {
         "curve": curve.tolist(),
         "online_mean": float(curve.mean()),
-        "greedy_eval": float(per_window(evaluation.counts, EVAL_STEPS).mean()),
+        "greedy": checkpoints.values,
+        "non_policy_share": stats["non_policy"] / max(stats["actions"], 1),
+        "updates": int(stats["updates"]),
+        "boxes_visited": len(env.boxes),
+        "greedy_policy": policy_string(np.argmax(model.q_table, axis=1)),
     }
 
 
-def tabular_hyper(temperature: float) -> dict[str, float]:
-    return {"learning_rate": 0.5, "gamma": GAMMA, "temperature": float(temperature)}
+def reference_settings(steps: int, protocol: str = "continuing", env: dict[str, Any] | None = None,
+                       **extra: Any) -> dict[str, Any]:
+    return {"steps": steps, "protocol": protocol, "env": env or {}, **extra}
 
 
-def tuning_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
+def run_reference(name: str, seed: int, settings: dict[str, Any]) -> dict[str, Any]:
+    """Roll out a reference policy (no learning): on-line forward mickeys per 100 steps."""
+    if name == "gait":
+        policy = table_policy(GAIT_TABLE)
+    elif name == "random":
+        policy = random_policy
+    elif name == "best_box":
+        policy = table_policy(policy_from_string(settings["policy"]))
+    elif name == "gait_boltzmann":
+        q = gait_values(settings["gamma"], settings["model_steps"], settings["model_seed"])
+        policy = boltzmann_policy(q, settings["temperature"])
+    else:
+        raise ValueError(f"no hexapod reference named {name!r}; choose from {REFERENCES}")
+    steps = settings["steps"]
+    trajectory = roll_out(policy, steps, seed, settings["protocol"], settings["env"])
+    curve = per_window(trajectory.forward, steps)
+    return {"curve": curve.tolist(), "online_mean": float(curve.mean())}
+
+
+def run_deep(name: str, seed: int, settings: dict[str, Any]) -> dict[str, Any]:
+    """SB3 baseline on the continuous observation (truncated protocol, as committed)."""
+    steps = settings["steps"]
+    env = ForwardMickeys(gym.make(DEEP_ENV_ID))
+    model = make_deep_model(name, env, seed, steps)
+    model.learn(total_timesteps=steps)
+    curve = per_window(env.counts, steps)
+    evaluation = ForwardMickeys(gym.make(DEEP_ENV_ID))
+    observation, _ = evaluation.reset(seed=10_000 + seed)
+    for _ in range(EVAL_STEPS):
+        action = int(np.asarray(model.predict(observation, deterministic=True)[0]).item())
+        observation, _, terminated, truncated, _ = evaluation.step(action)
+        if terminated or truncated:
+            observation, _ = evaluation.reset()
+    return {"curve": curve.tolist(), "online_mean": float(curve.mean()),
+            "greedy_eval": float(per_window(evaluation.counts, EVAL_STEPS).mean())}
+
+
+def run_hexapod(key: dict[str, Any]) -> dict[str, Any]:
+    """One run of the experiment (a learner, a reference or an SB3 baseline)."""
+    import sb3_traces  # noqa: F401  (registers the envs in a fresh worker)
+
+    name, seed, settings = key["algorithm"], key["seed"], key["settings"]
+    if name in LEARNERS:
+        return run_learner(name, seed, settings)
+    if name in DEEP_ALGOS:
+        return run_deep(name, seed, settings)
+    return run_reference(name, seed, settings)
+
+
+# --------------------------------------------------------------------------- the grids
+def grid_settings(config: dict[str, Any], checkpoints) -> list[dict[str, Any]]:
+    return [learner_settings(m, t, g, config["steps"], checkpoints)
+            for m in config["q_multiples"] for t in config["temperatures"] for g in config["gammas"]]
+
+
+def grid_keys(config: dict[str, Any], seeds, checkpoints) -> list[dict[str, Any]]:
+    """Both learners in every cell of the (q_init multiple, T, gamma) grid."""
+    return make_grid(list(LEARNERS), [ENV_ID], seeds, grid_settings(config, checkpoints))
+
+
+def reference_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
+    """The gait (both protocols), random actions, and the gait under each (T, gamma) of the grid."""
+    steps, seeds = config["steps"], config["seeds"]
+    keys = make_grid(["gait"], [ENV_ID], seeds, [reference_settings(steps), reference_settings(steps, "truncated")])
+    keys += make_grid(["random"], [ENV_ID], seeds, [reference_settings(steps)])
+    matched = [reference_settings(steps, temperature=float(t), gamma=float(g), model_steps=config["model_steps"],
+                                  model_seed=7) for t in config["temperatures"] for g in config["gammas"]]
+    return keys + make_grid(["gait_boltzmann"], [ENV_ID], seeds, matched)
+
+
+def variant_keys(config: dict[str, Any], settings_by_learner: dict[str, list[tuple]]) -> list[dict[str, Any]]:
+    """The truncated protocol at the given settings of each learner."""
     keys = []
-    for temperature in config["temperatures"]:
-        keys += make_grid(list(LEARNERS), [ENV_ID], config["tuning_seeds"],
-                          [{"steps": config["tuning_steps"], "hyper": tabular_hyper(temperature)}])
+    for name, settings in settings_by_learner.items():
+        for setting in dict.fromkeys(settings):
+            keys += make_grid([name], [ENV_ID], config["seeds"],
+                              [learner_settings(*setting, config["steps"], config["checkpoints"], "truncated")])
     return keys
 
 
-def main_keys(config: dict[str, Any], chosen: dict[str, float]) -> list[dict[str, Any]]:
-    keys = []
-    for name in [*LEARNERS, *config["deep"], *REFERENCES]:
-        hyper = tabular_hyper(chosen[name]) if name in chosen else {}
-        seeds = config["deep_seeds"] if name in DEEP_ALGOS else config["seeds"]
-        keys += make_grid([name], [ENV_ID], seeds, [{"steps": config["steps"], "hyper": hyper}])
-    return keys
+def deep_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
+    """The SB3 baselines' keys as committed (resumed from ``deep_baselines.jsonl``)."""
+    return [key for name in config["deep"]
+            for key in make_grid([name], [ENV_ID], config["deep_seeds"], [{"steps": config["deep_steps"], "hyper": {}}])]
 
 
-def write_figure(records: list[dict[str, Any]], path: Path) -> None:
-    """Mean forward mickeys per 100 steps over training with a 95 % band (from 3 seeds on), gait and
-    random as lines."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    figure, axes = plt.subplots(figsize=(9, 4.5))
-    for name in dict.fromkeys(r["key"]["algorithm"] for r in records):
-        curves = np.array([r["result"]["curve"] for r in records if r["key"]["algorithm"] == name])
-        mean = curves.mean(axis=0)
-        x = (np.arange(curves.shape[1]) + 1) * WINDOW
-        if name in REFERENCES:
-            axes.axhline(curves.mean(), linestyle="--" if name == "gait" else ":", color="black" if name == "gait" else "grey",
-                         label=f"{'hand-crafted gait' if name == 'gait' else 'random actions'} (mean)")
-            continue
-        half = np.array([mean_ci(curves[:, i])[1] for i in range(curves.shape[1])]) if len(curves) > 2 else np.zeros_like(mean)
-        line, = axes.plot(x, mean, label=f"{name} (n={len(curves)})")
-        axes.fill_between(x, mean - half, mean + half, color=line.get_color(), alpha=0.2)
-    axes.set_xlabel("training step")
-    axes.set_ylabel("forward mickeys per 100 steps")
-    axes.set_title("Hexapod: on-line performance during training (mean, 95 % t-band over seeds)")
-    axes.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    figure.tight_layout()
-    figure.savefig(path, dpi=120)
-    plt.close(figure)
+def online_score(record: dict[str, Any]) -> float:
+    """The rule's score: mean on-line forward mickeys per 100 steps over the whole run."""
+    return record["result"]["online_mean"]
 
 
-def steps_to_level(curve: list[float], level: float, smooth: int = 5) -> int | None:
-    """First step at which the mean of the last ``smooth`` windows reaches ``level`` (None: never)."""
-    data = np.asarray(curve)
-    for end in range(smooth, data.size + 1):
-        if data[end - smooth:end].mean() >= level:
-            return end * WINDOW
-    return None
+def choose_rules(tuning: list[dict[str, Any]]) -> dict[str, Any]:
+    """Per-learner and shared settings from the tuning runs (``hexapod_rule``)."""
+    scores = tuning_scores(tuning, online_score)
+    shared, worst = shared_rule(scores)
+    return {"scores": scores, "per_learner": per_learner_rule(scores), "shared": shared, "shared_worst": worst}
 
 
-def write_report(tuning: list[dict[str, Any]], records: list[dict[str, Any]], chosen: dict[str, float],
-                 tuning_means: dict[str, dict[float, float]], scale: str, out: Path) -> str:
-    names = list(dict.fromkeys(r["key"]["algorithm"] for r in records))
-    by_name = {n: [r["result"] for r in records if r["key"]["algorithm"] == n] for n in names}
-    gait_level = float(np.mean([r["online_mean"] for r in by_name["gait"]]))
-    config = records[0]["key"]["settings"]
-    rows = []
-    for name in names:
-        results = by_name[name]
-        curves = [r["curve"] for r in results]
-        reached = [steps_to_level(c, gait_level) for c in curves] if name not in REFERENCES else []
-        hit = [s for s in reached if s is not None]
-        rows.append([
-            name,
-            format_ci([r["online_mean"] for r in results], 0),
-            format_ci([float(np.mean(c[-10:])) for c in curves], 0),
-            format_ci([r["greedy_eval"] for r in results], 0) if name not in REFERENCES else "-",
-            (f"{len(hit)}/{len(reached)}" + (f", median {int(np.median(hit))}" if hit else "")) if name not in REFERENCES else "-",
-        ])
-    tuning_rows = [[n, *[f"{tuning_means[n][t]:.0f}" for t in sorted(tuning_means[n])], chosen[n]] for n in tuning_means]
-    temperatures = sorted(next(iter(tuning_means.values())))
-    write_figure(records, out / "forward_mickeys.png")
-    seeds = sorted({r["key"]["seed"] for r in records})
-    lines = [
-        f"# Hexapod learning to walk ({scale} scale)",
-        "",
-        f"{config['steps']:,} training steps per run, seeds {seeds[0]}-{seeds[-1]}; tabular learners on `{ENV_ID}` "
-        f"(learning factor 0.5, gamma {GAMMA}), SB3 baselines on `{DEEP_ENV_ID}` with the same step budget. "
-        "Values: nett forward mickeys per 100 steps, mean ± 95 % Student-t half-width over seeds. "
-        f"'Reached gait level' = runs whose 5-window moving average reached the gait's mean ({gait_level:.0f}), "
-        "and the median step at which they did.",
-        "",
-        markdown_table(["algorithm", "on-line, whole run", "on-line, last 1,000 steps", "greedy, 1,000 steps after training",
-                        "reached gait level"], rows),
-        "",
-        "![forward mickeys](forward_mickeys.png)",
-        "",
-        "## Exploration (one rule for all: `benchmarks/exploration_rule.py`)",
-        "",
-        f"Boltzmann temperature per learner: the best mean on-line forward mickeys per 100 steps over tuning seeds "
-        f"{sorted({r['key']['seed'] for r in tuning})} ({tuning[0]['key']['settings']['steps']:,} steps each).",
-        "",
-        markdown_table(["learner", *[f"T = {t:g}" for t in temperatures], "chosen T"], tuning_rows),
-        "",
-        f"Command: `python -m benchmarks.hexapod --scale {scale}`; raw results: `results.jsonl`, `tuning.jsonl`.",
-        "",
-    ]
-    text = "\n".join(lines)
-    (out / "report.md").write_text(text)
-    return text
-
-
+# --------------------------------------------------------------------------- the experiment
 def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
-    """Tune the temperatures, run the main sweep, write the report."""
+    """References, tuning, the reported grid, variants, the best box policy, the non-Markov
+    measurement; then the report. Every stage resumes from its file."""
+    from benchmarks.hexapod_report import write_report
+
     out.mkdir(parents=True, exist_ok=True)
     config = SCALES[scale]
-    tuning = options.run(run_hexapod, tuning_keys(config), out / "tuning.jsonl", "hexapod tuning runs")
-    chosen, tuning_means = choose_temperatures(tuning, lambda r: r["result"]["online_mean"])
-    records = options.run(run_hexapod, main_keys(config, chosen), out / "results.jsonl", "hexapod runs")
-    write_report(tuning, records, chosen, tuning_means, scale, out)
+    references = options.run(run_hexapod, reference_keys(config), out / "references.jsonl", "hexapod references")
+    tuning = options.run(run_hexapod, grid_keys(config, config["tuning_seeds"], (config["steps"],)),
+                         out / "tuning.jsonl", "hexapod tuning")
+    rules = choose_rules(tuning)
+    grid = options.run(run_hexapod, grid_keys(config, config["seeds"], config["checkpoints"]), out / "grid.jsonl",
+                       "hexapod grid")
+    compared = {name: [rules["per_learner"][name], rules["shared"], OLD_SETTINGS[name]] for name in LEARNERS}
+    variants = options.run(run_hexapod, variant_keys(config, compared), out / "variants.jsonl", "hexapod variants")
+    best = find_best_box_policy(out / "best_box.json", [GAIT_TABLE, *best_greedy_tables(grid)], config["hill_climb"])
+    references += options.run(run_hexapod, make_grid(["best_box"], [ENV_ID], config["seeds"],
+                                                     [reference_settings(config["steps"], policy=best["policy"])]),
+                              out / "references.jsonl", "hexapod best box policy")
+    markov = options.run(run_markov, markov_keys(config, rules), out / "markov.jsonl", "hexapod non-Markov measure")
+    deep = options.run(run_hexapod, deep_keys(config), out / "deep_baselines.jsonl", "hexapod SB3 baselines")
+    records = references + tuning + grid + variants + markov + deep
+    write_report(records, rules, best, scale, out)
     return records
+
+
+def best_greedy_tables(grid: list[dict[str, Any]], count: int = 2) -> list[np.ndarray]:
+    """The greedy tables of the runs whose last greedy checkpoint walked fastest (starts for the
+    best-box search)."""
+    ranked = sorted(grid, key=lambda r: -r["result"]["greedy"][-1])[:count]
+    return [policy_from_string(r["result"]["greedy_policy"]) for r in ranked]
 
 
 def main(argv: list[str] | None = None) -> None:

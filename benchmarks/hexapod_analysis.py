@@ -1,0 +1,157 @@
+"""The hexapod experiment's analysis, shared by its report and ``reproduce.py``'s summary.
+
+From the flat list of records that ``hexapod.run`` returns: which run belongs to which stage,
+each run's measures against the references and the "comparable" threshold
+(``hexapod_criteria``), and the paper's three hexapod claims judged in every cell of the grid:
+
+1. **C-Trace learns faster than 1-step QL**: on-line forward mickeys per 100 steps over the
+   first 10,000 steps (the paper's "first hour", its figure 5), Welch 95 % interval of
+   C-Trace - QL: agrees / no clear difference / disagrees.
+2. **C-Trace converges to a policy comparable to the hand-crafted gait in about 5,000 steps**:
+   agrees if at least half of the runs are comparable by step 7,500 (5,000 + 50 %); "later" if at
+   least half are by the end of the run; else not reproduced.
+3. **1-step QL is much less successful**: on-line over the whole run, C-Trace - QL; agrees if the
+   interval excludes 0 and the difference is at least 10 % of the gait ("much"); "less, not
+   much" if it excludes 0 but is smaller; otherwise no clear difference / disagrees.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from benchmarks.deep_baselines import DEEP_ALGOS
+from benchmarks.hexapod_criteria import COMPARABLE_SHARE, comparable_step, first_greedy_step, first_held_step
+from benchmarks.hexapod_rule import Setting, setting_of
+from benchmarks.stats import difference_ci, verdict
+
+LEARNERS = ("ctrace", "qlearning")
+TUNING_SEED_START = 100  # tuning seeds are 100, 101, ...; reported seeds 0-9
+FIRST_HOUR_STEPS = 10_000
+ABOUT_5000 = 7_500  # "about 5,000 steps": by 5,000 + 50 %
+MUCH = 0.10  # "much less successful": a difference of at least 10 % of the gait
+
+
+def stage_of(record: dict[str, Any]) -> str:
+    """``tuning``, ``grid``, ``variant``, ``reference``, ``markov`` or ``deep``."""
+    name, settings = record["key"]["algorithm"], record["key"]["settings"]
+    if name == "markov":
+        return "markov"
+    if name in DEEP_ALGOS:
+        return "deep"
+    if name not in LEARNERS:
+        return "reference"
+    if record["key"]["seed"] >= TUNING_SEED_START:
+        return "tuning"
+    return "grid" if settings["protocol"] == "continuing" and not settings["env"] else "variant"
+
+
+def split_records(records: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    stages: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    for record in records:
+        stages[stage_of(record)].append(record)
+    return stages
+
+
+@dataclass
+class References:
+    """Reference levels (mean on-line forward mickeys per 100 steps over seeds)."""
+
+    gait: float
+    gait_truncated: float
+    random: float
+    best_box: float | None
+    matched: dict[tuple[float, float], float]  # (T, gamma) -> the gait under Boltzmann at T over its values
+
+    @classmethod
+    def from_records(cls, records: list[dict[str, Any]]) -> References:
+        groups: dict[Any, list[float]] = defaultdict(list)
+        for record in records:
+            name, settings = record["key"]["algorithm"], record["key"]["settings"]
+            if name == "gait_boltzmann":
+                label: Any = (float(settings["temperature"]), float(settings["gamma"]))
+            else:
+                label = name + ("_truncated" if settings["protocol"] == "truncated" else "")
+            groups[label].append(record["result"]["online_mean"])
+        mean = {label: float(np.mean(v)) for label, v in groups.items()}
+        return cls(mean["gait"], mean.get("gait_truncated", mean["gait"]), mean["random"], mean.get("best_box"),
+                   {label: v for label, v in mean.items() if isinstance(label, tuple)})
+
+
+@dataclass
+class RunMeasures:
+    """One learner run measured against the references."""
+
+    first_hour: float
+    online: float
+    last: float
+    greedy_5000: float | None
+    greedy_final: float
+    non_policy_share: float
+    online_step: int | None
+    greedy_step: int | None
+    comparable: int | None
+
+
+def measure_run(record: dict[str, Any], references: References) -> RunMeasures:
+    settings, result = record["key"]["settings"], record["result"]
+    curve = result["curve"]
+    _, temperature, gamma = setting_of(record)
+    matched = references.matched.get((temperature, gamma), references.gait)
+    online_step = first_held_step(curve, COMPARABLE_SHARE * matched)
+    greedy_step = first_greedy_step(settings["checkpoints"], result["greedy"], COMPARABLE_SHARE * references.gait)
+    at_5000 = dict(zip(settings["checkpoints"], result["greedy"])).get(5_000)
+    return RunMeasures(float(np.mean(curve[: FIRST_HOUR_STEPS // 100])), result["online_mean"], float(np.mean(curve[-10:])),
+                       at_5000, result["greedy"][-1], result["non_policy_share"], online_step, greedy_step,
+                       comparable_step(online_step, greedy_step))
+
+
+def cells(records: list[dict[str, Any]]) -> dict[tuple[str, Setting], list[dict[str, Any]]]:
+    """Learner records grouped by (learner, setting)."""
+    grouped: dict[tuple[str, Setting], list[dict[str, Any]]] = defaultdict(list)
+    for record in records:
+        grouped[(record["key"]["algorithm"], setting_of(record))].append(record)
+    return grouped
+
+
+def _difference_verdict(a: list[float], b: list[float]) -> tuple[float, float, str]:
+    difference, half = difference_ci(a, b)
+    return difference, half, verdict(difference, half)
+
+
+@dataclass
+class CellClaims:
+    """The three claims in one cell (C-Trace and QL at the same setting, or each at its own)."""
+
+    faster: tuple[float, float, str]
+    faster_verdict: str
+    comparable: str
+    comparable_verdict: str
+    less_successful: tuple[float, float, str]
+    less_verdict: str
+
+
+def comparable_verdict(steps: list[int | None]) -> str:
+    """Claim 2 from the runs' comparable steps (None: never comparable)."""
+    by_7500 = sum(s is not None and s <= ABOUT_5000 for s in steps)
+    by_end = sum(s is not None for s in steps)
+    if 2 * by_7500 >= len(steps):
+        return "agrees"
+    return "later" if 2 * by_end >= len(steps) else "not reproduced"
+
+
+def judge_cell(ctrace: list[RunMeasures], qlearning: list[RunMeasures], gait: float) -> CellClaims:
+    """The three claims of the module docstring for one pair of cells."""
+    faster = _difference_verdict([m.first_hour for m in ctrace], [m.first_hour for m in qlearning])
+    steps = [m.comparable for m in ctrace]
+    less = _difference_verdict([m.online for m in ctrace], [m.online for m in qlearning])
+    if less[2] == "higher":
+        less_verdict = "agrees" if less[0] >= MUCH * gait else "less, not much"
+    else:
+        less_verdict = {"lower": "disagrees (QL better)"}.get(less[2], "no clear difference")
+    by_7500 = sum(s is not None and s <= ABOUT_5000 for s in steps)
+    return CellClaims(faster, {"higher": "agrees", "lower": "disagrees (QL faster)"}.get(faster[2], "no clear difference"),
+                      f"{by_7500}/{len(steps)} by 7,500", comparable_verdict(steps), less, less_verdict)

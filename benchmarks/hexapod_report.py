@@ -1,0 +1,374 @@
+"""The hexapod experiment's ``report.md`` and figures, from the records of ``hexapod.run``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from benchmarks.hexapod_analysis import (
+    ABOUT_5000,
+    LEARNERS,
+    MUCH,
+    References,
+    cells,
+    judge_cell,
+    measure_run,
+    split_records,
+)
+from benchmarks.hexapod_criteria import COMPARABLE_SHARE, HOLD_STEPS, steps_summary
+from benchmarks.hexapod_figures import LEARNER_LABELS, figure_five, sensitivity_maps
+from benchmarks.hexapod_rollouts import GAIT_TABLE, roll_out, table_policy
+from benchmarks.hexapod_rule import REWARD_UNIT, Setting, q_init_for, setting_label
+from benchmarks.markdown import markdown_table
+from benchmarks.stats import format_ci
+
+STYLES = {
+    "gait": {"color": "black", "linestyle": "--"},
+    "best_box": {"color": "tab:green", "linestyle": ":"},
+    "random": {"color": "grey", "linestyle": ":"},
+    "ctrace": {"color": "tab:blue", "linestyle": "-.", "linewidth": 1.0},
+    "qlearning": {"color": "tab:red", "linestyle": "-.", "linewidth": 1.0},
+}
+
+
+def setting_text(setting: Setting) -> str:
+    """``m 1 (q_init 620), T 30 (0.48 r), γ 0.9``."""
+    multiple, temperature, gamma = setting
+    return (f"m {multiple:g} (q_init {q_init_for(multiple, gamma):,.0f}), T {temperature:g} "
+            f"({temperature / REWARD_UNIT:.2g} r), γ {gamma:g}")
+
+
+def gait_facts(steps: int = 20_000, seed: int = 0) -> dict[str, float]:
+    """What the simulator's notes state about the gait, measured: the lateral penalty's cost and
+    how its mid-stroke alphas fall on either side of the 0 bin edge."""
+    trajectory = roll_out(table_policy(GAIT_TABLE), steps, seed)
+    alphas = trajectory.joints[:, [0, 2]].ravel()
+    mid = alphas[np.abs(alphas) < 0.5]
+    return {"forward": float(trajectory.forward.mean()), "reward": float(trajectory.rewards.mean()),
+            "lateral_cost": 1.0 - float(trajectory.rewards.mean() / trajectory.forward.mean()),
+            "mid_share_above_edge": float((mid >= 0.0).mean()),
+            "boxes": int(np.unique(trajectory.boxes[1000:]).size)}
+
+
+def _measures(group, references):
+    return [measure_run(record, references) for record in group]
+
+
+def _ci_or_dash(values: list[float]) -> str:
+    return format_ci(values, 0) if values else "-"
+
+
+def _row(label: str, measures) -> list[str]:
+    return [label, format_ci([m.first_hour for m in measures], 0), format_ci([m.online for m in measures], 0),
+            _ci_or_dash([m.greedy_5000 for m in measures if m.greedy_5000 is not None]),
+            format_ci([m.greedy_final for m in measures], 0), f"{np.mean([m.non_policy_share for m in measures]):.1%}",
+            steps_summary([m.online_step for m in measures]), steps_summary([m.greedy_step for m in measures]),
+            steps_summary([m.comparable for m in measures])]
+
+
+RESULT_HEADER = ["learner, setting", "on-line, first 10,000", "on-line, whole run", "greedy at 5,000",
+                 "greedy at the end", "non-policy actions", "on-line level held (runs, median step)",
+                 "greedy level (runs, median step)", "comparable (runs, median step)"]
+
+
+def rule_rows(stages, references, rules) -> list[list[str]]:
+    """The learners at their rule settings, the shared one and the old one, continuing and truncated."""
+    from benchmarks.hexapod import OLD_SETTINGS
+
+    grid, variants = cells(stages["grid"]), cells(stages.get("variant", []))
+    rows = []
+    for title, chosen in (("rule", rules["per_learner"]), ("shared", {n: rules["shared"] for n in LEARNERS}),
+                          ("old", OLD_SETTINGS)):
+        for protocol, source in (("continuing", grid), ("truncated", variants)):
+            for name in LEARNERS:
+                group = source.get((name, tuple(chosen[name])))
+                if group:
+                    label = f"{LEARNER_LABELS[name]}, {title}: {setting_label(tuple(chosen[name]))}, {protocol}"
+                    rows.append(_row(label, _measures(group, references)))
+    return rows
+
+
+def claims_rows(grid_cells, references, settings: list[tuple[str, dict[str, Setting]]]) -> list[list[str]]:
+    """The three claims for each named pair of settings (C-Trace's, QL's)."""
+    rows = []
+    for title, chosen in settings:
+        ctrace = _measures(grid_cells[("ctrace", tuple(chosen["ctrace"]))], references)
+        qlearning = _measures(grid_cells[("qlearning", tuple(chosen["qlearning"]))], references)
+        claims = judge_cell(ctrace, qlearning, references.gait)
+        d, h, _ = claims.faster
+        dl, hl, _ = claims.less_successful
+        rows += [
+            [title, "C-Trace learns faster than QL (on-line, first 10,000 steps)", f"{d:+,.0f} ± {h:,.0f}",
+             claims.faster_verdict],
+            [title, f"C-Trace comparable to the gait in about 5,000 steps (half the runs by {ABOUT_5000:,})",
+             f"C-Trace {claims.comparable}; QL {judge_cell(qlearning, ctrace, references.gait).comparable}",
+             claims.comparable_verdict],
+            [title, f"QL much less successful (on-line, whole run; much = {MUCH:.0%} of the gait)",
+             f"{dl:+,.0f} ± {hl:,.0f}", claims.less_verdict],
+        ]
+    return rows
+
+
+def sensitivity(grid_cells, references, config) -> tuple[list[list[str]], dict[str, dict[str, int]]]:
+    """Every cell of the grid: both learners, the claims; and the claims' counts per axis value."""
+    rows, counts = [], {}
+    for m in config["q_multiples"]:
+        for t in config["temperatures"]:
+            for g in config["gammas"]:
+                setting = (float(m), float(t), float(g))
+                ctrace = _measures(grid_cells[("ctrace", setting)], references)
+                qlearning = _measures(grid_cells[("qlearning", setting)], references)
+                claims = judge_cell(ctrace, qlearning, references.gait)
+                q_claims = judge_cell(qlearning, ctrace, references.gait)
+                rows.append([f"{m:g}", f"{q_init_for(m, g):,.0f}", f"{t:g} ({t / REWARD_UNIT:.2g})", f"{g:g}",
+                             f"{np.mean([x.online for x in ctrace]):,.0f} / {np.mean([x.greedy_final for x in ctrace]):,.0f}",
+                             f"{np.mean([x.online for x in qlearning]):,.0f} / {np.mean([x.greedy_final for x in qlearning]):,.0f}",
+                             f"{claims.faster[0]:+,.0f} ± {claims.faster[1]:,.0f}: {claims.faster_verdict}",
+                             f"{claims.comparable} / {q_claims.comparable}: {claims.comparable_verdict}",
+                             f"{claims.less_successful[0]:+,.0f}: {claims.less_verdict}"])
+                for axis, value in (("m", m), ("T", t), ("γ", g)):
+                    for claim, outcome in (("faster", claims.faster_verdict), ("5,000", claims.comparable_verdict),
+                                           ("much less", claims.less_verdict)):
+                        cell = counts.setdefault(f"{axis} = {value:g}", {}).setdefault(claim, [0, 0])
+                        cell[0] += outcome == "agrees"
+                        cell[1] += 1
+    return rows, counts
+
+
+def markov_rows(markov_records) -> list[list[str]]:
+    """The non-Markov measure per behaviour (means over seeds)."""
+    rows = []
+    groups: dict[str, list[dict]] = {}
+    for record in markov_records:
+        settings = record["key"]["settings"]
+        if record["key"]["domain"] == "NonMarkov-v0":
+            label = "the paper's non-Markov problem, random actions"
+        elif settings["behaviour"] == "random":
+            label = "hexapod, random actions"
+        else:
+            label = f"hexapod, gait under Boltzmann T {settings['temperature']:g}, γ {settings['gamma']:g}"
+        label += ", " + "; ".join(f"{k} {v}" for k, v in settings.get("env", {}).get("params", {}).items())
+        groups.setdefault(label.rstrip(", "), []).append(record["result"])
+
+    def mean(results, *path):
+        values = []
+        for result in results:
+            for part in path:
+                result = result[part]
+            values.append(result)
+        return float(np.mean(values))
+
+    for label, results in groups.items():
+        if "nonmarkov_problem" in results[0]:
+            rows.append([label, "-", "-", f"{mean(results, 'nonmarkov_problem', 'reward', 'corrected'):.3f}",
+                         f"{mean(results, 'nonmarkov_problem', 'return', 'corrected'):.3f}", "-", "-", "-"])
+            continue
+        rows.append([label,
+                     f"{mean(results, 'previous_box', 'next_box', 'entropy_bits'):.2f}",
+                     f"{mean(results, 'previous_box', 'next_box', 'share'):.3f}",
+                     f"{mean(results, 'previous_box', 'reward', 'corrected'):.3f}",
+                     f"{mean(results, 'previous_box', 'return', 'corrected'):.3f}",
+                     f"{mean(results, 'position_in_box', 'next_box', 'share'):.3f}",
+                     f"{mean(results, 'position_in_box', 'reward', 'corrected'):.3f}",
+                     f"{mean(results, 'position_in_box', 'return', 'corrected'):.3f}"])
+    return rows
+
+
+def deep_rows(deep_records) -> list[list[str]]:
+    names = list(dict.fromkeys(r["key"]["algorithm"] for r in deep_records))
+    rows = []
+    for name in names:
+        results = [r["result"] for r in deep_records if r["key"]["algorithm"] == name]
+        rows.append([name, str(len(results)), format_ci([r["online_mean"] for r in results], 0),
+                     format_ci([float(np.mean(r["curve"][-10:])) for r in results], 0),
+                     format_ci([r["greedy_eval"] for r in results], 0)])
+    return rows
+
+
+def figure_panels(stages, references, rules, figure_steps) -> list[dict]:
+    grid = cells(stages["grid"])
+    panels = []
+    for title, chosen in (("each learner at its rule setting", rules["per_learner"]),
+                          ("both at the shared setting", {n: rules["shared"] for n in LEARNERS})):
+        curves, lines = {}, [("deterministic gait", references.gait, STYLES["gait"])]
+        if references.best_box is not None:
+            lines.append(("best box policy found", references.best_box, STYLES["best_box"]))
+        for name in LEARNERS:
+            setting = tuple(chosen[name])
+            curves[name] = [r["result"]["curve"] for r in grid[(name, setting)]]
+            matched = references.matched.get((setting[1], setting[2]))
+            if matched is not None and not any(line[1] == matched for line in lines):
+                lines.append((f"gait under T {setting[1]:g}, γ {setting[2]:g}", matched, STYLES[name]))
+        lines.append(("random actions", references.random, STYLES["random"]))
+        labels = "; ".join(f"{LEARNER_LABELS[n]} {setting_label(tuple(chosen[n]))}" for n in LEARNERS)
+        panels.append({"title": f"{title}: {labels}", "curves": curves, "lines": lines})
+    return panels
+
+
+def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dict[str, Any], scale: str,
+                 out: Path) -> str:
+    from benchmarks.hexapod import SCALES
+
+    config = SCALES[scale]
+    stages = split_records(records)
+    references = References.from_records(stages["reference"])
+    grid_cells = cells(stages["grid"])
+    steps = config["steps"]
+    figure_five(figure_panels(stages, references, rules, config["figure_steps"]), out / "forward_mickeys.png",
+                config["figure_steps"])
+    for kind, metric, file in (("on-line, whole run", lambda m: m.online, "sensitivity_online.png"),
+                               ("greedy at the end", lambda m: m.greedy_final, "sensitivity_greedy.png")):
+        values = {name: {s: float(np.mean([metric(measure_run(r, references)) for r in group]))
+                         for (n, s), group in grid_cells.items() if n == name} for name in LEARNERS}
+        sensitivity_maps(values, config["q_multiples"], config["temperatures"], config["gammas"], out / file,
+                         f"Forward mickeys per 100 steps, {kind} (mean of {len(config['seeds'])} seeds)", references.gait)
+    facts = gait_facts(min(steps, 20_000))
+    sensitivity_table, counts = sensitivity(grid_cells, references, config)
+    named = [("rule (each its own)", rules["per_learner"]), ("shared setting", {n: rules["shared"] for n in LEARNERS})]
+    matched_rows = [[f"{t:g} ({t / REWARD_UNIT:.2g})", *[f"{references.matched[(float(t), float(g))]:,.0f}"
+                                                          for g in config["gammas"]]] for t in config["temperatures"]]
+    tuning_rows = []
+    for name in LEARNERS:
+        ranked = sorted(rules["scores"][name].items(), key=lambda item: -item[1])
+        for setting, score in ranked[:5]:
+            tuning_rows.append([LEARNER_LABELS[name], setting_text(setting), f"{score:,.0f}",
+                                f"{rules['scores'][name].get(setting, np.nan) / max(rules['scores'][name].values()):.0%}",
+                                f"{rules['scores'][_other(name)].get(setting, np.nan):,.0f}"])
+    seeds = _span(r["key"]["seed"] for r in stages["grid"])
+    tuning_seeds = _span(r["key"]["seed"] for r in stages["tuning"])
+    lines = [
+        f"# Hexapod learning to walk ({scale} scale)",
+        "",
+        f"C-Trace and 1-step Q-learning on `Hexapod-v0` (1,024 boxes), {steps:,} steps per run, **continuing** as the "
+        "paper's robot walked (the registered 1,000-step TimeLimit removed with `gym.make(..., max_episode_steps=-1)`: "
+        "gymnasium keeps the limit for `max_episode_steps=None`); the truncated protocol is a labelled variant. "
+        f"Learning factor {0.5}, Boltzmann exploration; q_init, T and gamma by the rule below. Reported seeds "
+        f"{seeds}, tuning seeds {tuning_seeds}. Values: nett forward mickeys per 100 "
+        "steps, mean ± 95 % Student-t half-width over seeds; on-line = during training, exploration included; greedy = "
+        "the table's greedy policy run for 1,000 steps (no exploration, no learning) at checkpoints "
+        f"{', '.join(f'{c:,}' for c in config['checkpoints'])}.",
+        "",
+        f"**Comparable to the hand-crafted gait** (our threshold): greedy at least {COMPARABLE_SHARE:.0%} of the "
+        f"deterministic gait ({COMPARABLE_SHARE * references.gait:,.0f}) at a checkpoint, and on-line at least "
+        f"{COMPARABLE_SHARE:.0%} of the gait under the same exploration, averaged over the {HOLD_STEPS:,} steps from the "
+        "step reported; a run is comparable from the later of the two first steps.",
+        "",
+        "## References",
+        "",
+        markdown_table(["reference", "forward mickeys / 100 steps"], [
+            ["deterministic hand-crafted gait (a box lookup table), continuing", f"{references.gait:,.0f}"],
+            ["the same, truncated every 1,000 steps", f"{references.gait_truncated:,.0f}"],
+            ["best box policy found (below)", "-" if references.best_box is None else f"{references.best_box:,.0f}"],
+            ["random actions", f"{references.random:,.0f}"],
+        ]),
+        "",
+        "The gait under exploration: Boltzmann at the learners' T over the gait's own values Q^gait at the learners' "
+        "gamma (take the action, then follow the gait; computed in the box model estimated from the simulator, "
+        "`hexapod_gait_values.py`; its values match Monte-Carlo returns of the gait within 0.5 %), no learning. "
+        "T is in mickeys, in brackets relative to the gait's reward per step (~62):",
+        "",
+        markdown_table(["T", *[f"γ {g:g}" for g in config["gammas"]]], matched_rows),
+        "",
+        f"Best box policy: hill climbing over lookup tables (`hexapod_best_box.py`) from {len(best['searches'])} starts "
+        "(the gait's table, then the greedy tables of the fastest grid runs): "
+        + "; ".join(f"start {i}: {s['start_score']:,.0f} -> {s['score']:,.0f} ({len(s['changes'])} changes kept)"
+                    for i, s in enumerate(best["searches"]))
+        + f" (search scores on {len(config['hill_climb']['seeds'])} seeds x {config['hill_climb']['steps']:,} steps); "
+        "the winner is evaluated afresh on the reported seeds above.",
+        "",
+        "## The rule for q_init, T and gamma (both learners alike)",
+        "",
+        "Grid: q_init = m x 62 / (1 - γ) (m x the discounted value of walking at the gait's reward per step) for "
+        f"m in {', '.join(f'{m:g}' for m in config['q_multiples'])}; T in "
+        f"{', '.join(f'{t:g}' for t in config['temperatures'])}; γ in {', '.join(f'{g:g}' for g in config['gammas'])}. "
+        "Score: the mean on-line forward mickeys per 100 steps over the whole run on the tuning seeds. "
+        "**Per-learner rule** (the project's): each learner its best cell. **Shared rule**: the one cell with the best "
+        "worst-case share of each learner's own best.",
+        "",
+        f"- Per-learner: C-Trace {setting_text(rules['per_learner']['ctrace'])}; QL "
+        f"{setting_text(rules['per_learner']['qlearning'])}.",
+        f"- Shared: {setting_text(rules['shared'])}, where each learner makes at least {rules['shared_worst']:.0%} of "
+        "its best tuning score.",
+        "",
+        markdown_table(["learner", "setting (5 best in tuning)", "tuning score", "share of its best",
+                        "the other learner there"], tuning_rows),
+        "",
+        "## Results at the chosen settings (reported seeds)",
+        "",
+        markdown_table(RESULT_HEADER, rule_rows(stages, references, rules)),
+        "",
+        "![figure 5](forward_mickeys.png)",
+        "",
+        "## The paper's claims",
+        "",
+        markdown_table(["settings", "claim", "measured (C-Trace − QL)", "verdict"],
+                       claims_rows(grid_cells, references, named)),
+        "",
+        "### In every cell of the grid (the sensitivity)",
+        "",
+        "C-Trace and QL side by side at the same setting; each column 'on-line / greedy at the end' (means); claim "
+        "columns as above ('comparable': runs comparable by 7,500 steps, C-Trace / QL).",
+        "",
+        markdown_table(["m", "q_init", "T (/ 62)", "γ", "C-Trace", "QL", "faster (first 10,000)",
+                        "comparable by 7,500", "much less (whole run)"], sensitivity_table),
+        "",
+        "Cells where each claim agrees, by the value of one axis (over the other two):",
+        "",
+        markdown_table(["axis value", "C-Trace faster", "about 5,000 steps", "QL much less successful"],
+                       [[label, *[f"{c[claim][0]}/{c[claim][1]}" for claim in ("faster", "5,000", "much less")]]
+                        for label, c in counts.items()]),
+        "",
+        "![on-line sensitivity](sensitivity_online.png)",
+        "",
+        "![greedy sensitivity](sensitivity_greedy.png)",
+        "",
+        "## How non-Markov are the boxes?",
+        "",
+        "Within one (box, action): how much the previous (box, action) tells about the next box (conditional mutual "
+        "information as a share of the next box's conditional entropy) and about the reward and the discounted return "
+        "(γ 0.9; share of their within-(box, action) variance it explains); and the same with the joints' position "
+        "inside the box (4 sub-ranges per variable) in place of the previous box: what the box hides. Each share is "
+        "corrected by its permutation baseline (`hexapod_markov.py`); 1 = decided by it, 0 = Markov.",
+        "",
+        markdown_table(["behaviour", "entropy of the next box given (box, action), bits", "next box: previous box", "reward: previous box",
+                        "return: previous box", "next box: position in box", "reward: position in box",
+                        "return: position in box"], markov_rows(stages["markov"])),
+        "",
+        "## Simulator facts behind the numbers",
+        "",
+        f"- The lateral penalty costs the tripod gait {facts['lateral_cost']:.0%} of its reward: it walks "
+        f"{facts['forward']:.1f} mickeys a step forward but earns {facts['reward']:.1f}. Each half-cycle one tripod "
+        "carries the body alone, and a tripod has two legs on one side, so its push drifts the body sideways "
+        "(0.15 mm per mm, plus sway); the drift alternates and cancels over a cycle, but the reward charges "
+        "|lateral| every step.",
+        f"- Mid-stroke alpha sits on the 0 bin edge: of the gait's mid-stroke alphas (|alpha| < 0.5), "
+        f"{facts['mid_share_above_edge']:.0%} fall at or above 0, so each mid-stroke phase splits into two boxes "
+        f"(the gait visits {facts['boxes']} boxes).",
+        "",
+        "## SB3 deep baselines (kept from their committed runs)",
+        "",
+        "`HexapodContinuous-v0`, truncated protocol, SB3 defaults (`deep_baselines.py`), the same step budget; not "
+        "rerun (the tie rule concerns the tabular learners only).",
+        "",
+        markdown_table(["algorithm", "runs", "on-line, whole run", "on-line, last 1,000", "greedy, 1,000 steps after"],
+                       deep_rows(stages.get("deep", []))),
+        "",
+        f"Command: `python -m benchmarks.hexapod --scale {scale}`; raw results: `references.jsonl`, `tuning.jsonl`, "
+        "`grid.jsonl`, `variants.jsonl`, `markov.jsonl`, `deep_baselines.jsonl`, `best_box.json`.",
+        "",
+    ]
+    text = "\n".join(lines)
+    (out / "report.md").write_text(text)
+    return text
+
+
+def _span(values) -> str:
+    """``"0-9"`` (or ``"100"`` for one value)."""
+    ordered = sorted(set(values))
+    return f"{ordered[0]}" if len(ordered) == 1 else f"{ordered[0]}-{ordered[-1]}"
+
+
+def _other(name: str) -> str:
+    return LEARNERS[1 - LEARNERS.index(name)]
