@@ -53,6 +53,7 @@ from benchmarks.hexapod_rollouts import (
     table_policy,
 )
 from benchmarks.hexapod_rule import per_learner_rule, q_init_for, setting_of, shared_rule, tuning_scores
+from sb3_traces.envs.hexapod.constants import LOADED_SERVOS
 from sb3_traces.registry import ALGOS
 from sb3_traces.sweep import make_grid
 
@@ -64,6 +65,9 @@ LEARNING_RATE = 0.5
 REFERENCES = ("gait", "gait_boltzmann", "random", "best_box")
 #: the old protocol's settings (q_init 0, gamma 0.9, each learner's T from the earlier rule)
 OLD_SETTINGS = {"ctrace": (0.0, 30.0, 0.9), "qlearning": (0.0, 3.0, 0.9)}
+#: simulator variants run at the rule's settings (labelled; never tuned): env options of gym.make
+SIMULATOR_VARIANTS = {"loaded servos": {"params": LOADED_SERVOS}}
+MODEL_SEED = 7  # seed of the data behind the gait's values
 SCALES = {
     "quick": {"steps": 2_000, "seeds": range(2), "tuning_seeds": range(100, 101),
               "q_multiples": (0.0, 1.0), "temperatures": (10.0, 30.0), "gammas": (0.9,),
@@ -144,7 +148,8 @@ def run_reference(name: str, seed: int, settings: dict[str, Any]) -> dict[str, A
     elif name == "best_box":
         policy = table_policy(policy_from_string(settings["policy"]))
     elif name == "gait_boltzmann":
-        q = gait_values(settings["gamma"], settings["model_steps"], settings["model_seed"])
+        q = gait_values(settings["gamma"], settings["model_steps"], settings["model_seed"],
+                        tuple(sorted(settings["env"].get("params", {}).items())))
         policy = boltzmann_policy(q, settings["temperature"])
     else:
         raise ValueError(f"no hexapod reference named {name!r}; choose from {REFERENCES}")
@@ -195,24 +200,41 @@ def grid_keys(config: dict[str, Any], seeds, checkpoints) -> list[dict[str, Any]
     return make_grid(list(LEARNERS), [ENV_ID], seeds, grid_settings(config, checkpoints))
 
 
-def reference_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
-    """The gait (both protocols), random actions, and the gait under each (T, gamma) of the grid."""
+def reference_keys(config: dict[str, Any], temperature_gammas=None, env: dict[str, Any] | None = None,
+                   gait_truncated: bool = True) -> list[dict[str, Any]]:
+    """The gait (continuing, and truncated), random actions, and the gait under each (T, gamma) of
+    the grid (or of ``temperature_gammas``), on the simulator variant ``env``."""
     steps, seeds = config["steps"], config["seeds"]
-    keys = make_grid(["gait"], [ENV_ID], seeds, [reference_settings(steps), reference_settings(steps, "truncated")])
-    keys += make_grid(["random"], [ENV_ID], seeds, [reference_settings(steps)])
-    matched = [reference_settings(steps, temperature=float(t), gamma=float(g), model_steps=config["model_steps"],
-                                  model_seed=7) for t in config["temperatures"] for g in config["gammas"]]
+    gait = [reference_settings(steps, env=env)] + ([reference_settings(steps, "truncated", env)] if gait_truncated else [])
+    keys = make_grid(["gait"], [ENV_ID], seeds, gait)
+    keys += make_grid(["random"], [ENV_ID], seeds, [reference_settings(steps, env=env)])
+    pairs = temperature_gammas or [(t, g) for t in config["temperatures"] for g in config["gammas"]]
+    matched = [reference_settings(steps, env=env, temperature=float(t), gamma=float(g), model_steps=config["model_steps"],
+                                  model_seed=MODEL_SEED) for t, g in pairs]
     return keys + make_grid(["gait_boltzmann"], [ENV_ID], seeds, matched)
 
 
-def variant_keys(config: dict[str, Any], settings_by_learner: dict[str, list[tuple]]) -> list[dict[str, Any]]:
-    """The truncated protocol at the given settings of each learner."""
+def variant_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str, Any]]:
+    """Learner runs beside the grid: the truncated protocol at each learner's rule setting, the
+    shared one and the old one; each simulator variant at the rule and shared settings."""
     keys = []
-    for name, settings in settings_by_learner.items():
-        for setting in dict.fromkeys(settings):
+    for name in LEARNERS:
+        truncated = [rules["per_learner"][name], rules["shared"], OLD_SETTINGS[name]]
+        for setting in dict.fromkeys(truncated):
             keys += make_grid([name], [ENV_ID], config["seeds"],
                               [learner_settings(*setting, config["steps"], config["checkpoints"], "truncated")])
+        for env in SIMULATOR_VARIANTS.values():
+            for setting in dict.fromkeys([rules["per_learner"][name], rules["shared"]]):
+                keys += make_grid([name], [ENV_ID], config["seeds"],
+                                  [learner_settings(*setting, config["steps"], config["checkpoints"], env=env)])
     return keys
+
+
+def variant_reference_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str, Any]]:
+    """The references on each simulator variant, at the (T, gamma) its learners run with."""
+    pairs = list(dict.fromkeys((t, g) for _, t, g in [*rules["per_learner"].values(), rules["shared"]]))
+    return [key for env in SIMULATOR_VARIANTS.values()
+            for key in reference_keys(config, pairs, env, gait_truncated=False)]
 
 
 def deep_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
@@ -247,8 +269,9 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
     rules = choose_rules(tuning)
     grid = options.run(run_hexapod, grid_keys(config, config["seeds"], config["checkpoints"]), out / "grid.jsonl",
                        "hexapod grid")
-    compared = {name: [rules["per_learner"][name], rules["shared"], OLD_SETTINGS[name]] for name in LEARNERS}
-    variants = options.run(run_hexapod, variant_keys(config, compared), out / "variants.jsonl", "hexapod variants")
+    variants = options.run(run_hexapod, variant_keys(config, rules), out / "variants.jsonl", "hexapod variants")
+    references += options.run(run_hexapod, variant_reference_keys(config, rules), out / "references.jsonl",
+                              "hexapod references on the simulator variants")
     best = find_best_box_policy(out / "best_box.json", [GAIT_TABLE, *best_greedy_tables(grid)], config["hill_climb"])
     references += options.run(run_hexapod, make_grid(["best_box"], [ENV_ID], config["seeds"],
                                                      [reference_settings(config["steps"], policy=best["policy"])]),

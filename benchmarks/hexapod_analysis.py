@@ -27,6 +27,7 @@ from benchmarks.deep_baselines import DEEP_ALGOS
 from benchmarks.hexapod_criteria import COMPARABLE_SHARE, comparable_step, first_greedy_step, first_held_step
 from benchmarks.hexapod_rule import Setting, setting_of
 from benchmarks.stats import difference_ci, verdict
+from sb3_traces.sweep.grid import canonical_json
 
 LEARNERS = ("ctrace", "qlearning")
 TUNING_SEED_START = 100  # tuning seeds are 100, 101, ...; reported seeds 0-9
@@ -56,6 +57,11 @@ def split_records(records: list[dict[str, Any]]) -> dict[str, list[dict[str, Any
     return stages
 
 
+def env_label(record: dict[str, Any]) -> str:
+    """The simulator variant of a run: ``"{}"`` for the default ``Hexapod-v0``, else its env options."""
+    return canonical_json(record["key"]["settings"].get("env", {}))
+
+
 @dataclass
 class References:
     """Reference levels (mean on-line forward mickeys per 100 steps over seeds)."""
@@ -68,6 +74,7 @@ class References:
 
     @classmethod
     def from_records(cls, records: list[dict[str, Any]]) -> References:
+        """The references of one simulator variant (records of one :func:`env_label`)."""
         groups: dict[Any, list[float]] = defaultdict(list)
         for record in records:
             name, settings = record["key"]["algorithm"], record["key"]["settings"]
@@ -79,6 +86,14 @@ class References:
         mean = {label: float(np.mean(v)) for label, v in groups.items()}
         return cls(mean["gait"], mean.get("gait_truncated", mean["gait"]), mean["random"], mean.get("best_box"),
                    {label: v for label, v in mean.items() if isinstance(label, tuple)})
+
+
+def references_by_variant(records: list[dict[str, Any]]) -> dict[str, References]:
+    """:class:`References` per simulator variant (:func:`env_label`)."""
+    grouped: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    for record in records:
+        grouped[env_label(record)].append(record)
+    return {label: References.from_records(group) for label, group in grouped.items()}
 
 
 @dataclass
@@ -96,7 +111,9 @@ class RunMeasures:
     comparable: int | None
 
 
-def measure_run(record: dict[str, Any], references: References) -> RunMeasures:
+def measure_run(record: dict[str, Any], references: dict[str, References]) -> RunMeasures:
+    """One run against the references of its own simulator variant (``references_by_variant``)."""
+    references = references[env_label(record)]
     settings, result = record["key"]["settings"], record["result"]
     curve = result["curve"]
     _, temperature, gamma = setting_of(record)
@@ -115,6 +132,20 @@ def cells(records: list[dict[str, Any]]) -> dict[tuple[str, Setting], list[dict[
     for record in records:
         grouped[(record["key"]["algorithm"], setting_of(record))].append(record)
     return grouped
+
+
+def run_groups(stages: dict[str, list[dict[str, Any]]], variants: dict[str, dict[str, Any]]
+               ) -> dict[str, dict[tuple[str, Setting], list[dict[str, Any]]]]:
+    """The learner runs by protocol: ``"continuing"`` (the grid), ``"truncated"`` and each simulator
+    variant by name (``variants``: name -> env options), each grouped by :func:`cells`."""
+    labels = {canonical_json(env): name for name, env in variants.items()}
+    groups = {"continuing": cells(stages.get("grid", []))}
+    by_protocol: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    for record in stages.get("variant", []):
+        settings = record["key"]["settings"]
+        by_protocol["truncated" if settings["protocol"] == "truncated" else labels[env_label(record)]].append(record)
+    groups.update({name: cells(group) for name, group in by_protocol.items()})
+    return groups
 
 
 def _difference_verdict(a: list[float], b: list[float]) -> tuple[float, float, str]:

@@ -51,9 +51,11 @@ def policy_q_values(rewards: np.ndarray, transitions: np.ndarray, table: np.ndar
 
 
 @lru_cache(maxsize=None)
-def gait_values(gamma: float, model_steps: int, seed: int) -> np.ndarray:
-    """``Q^gait`` at ``gamma`` in the box model from ``model_steps`` steps of each data trajectory."""
-    data = [roll_out(epsilon_policy(GAIT_TABLE, MODEL_DATA_EPSILON), model_steps, seed),
-            roll_out(random_policy, model_steps, seed + 1)]
+def gait_values(gamma: float, model_steps: int, seed: int, params: tuple[tuple[str, float], ...] = ()) -> np.ndarray:
+    """``Q^gait`` at ``gamma`` in the box model from ``model_steps`` steps of each data trajectory
+    (``params``: the simulator's constant overrides, as sorted ``(name, value)`` pairs)."""
+    env_kwargs = {"params": dict(params)} if params else {}
+    data = [roll_out(epsilon_policy(GAIT_TABLE, MODEL_DATA_EPSILON), model_steps, seed, env_kwargs=env_kwargs),
+            roll_out(random_policy, model_steps, seed + 1, env_kwargs=env_kwargs)]
     rewards, transitions, _ = box_model(data)
     return policy_q_values(rewards, transitions, GAIT_TABLE, gamma)

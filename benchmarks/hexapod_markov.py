@@ -190,11 +190,13 @@ def markov_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str,
     problem as the calibration."""
     from sb3_traces.sweep import make_grid
 
+    from benchmarks.hexapod import SIMULATOR_VARIANTS
+
     behaviours = [{"behaviour": "random", "gamma": 0.9}]
     for temperature, gamma in dict.fromkeys((t, g) for _, t, g in rules["per_learner"].values()):
         behaviours.append({"behaviour": "gait_boltzmann", "temperature": temperature, "gamma": gamma})
-    settings = [{**b, "steps": config["markov_steps"], "model_steps": config["model_steps"], "env": {}}
-                for b in behaviours]
+    settings = [{**b, "steps": config["markov_steps"], "model_steps": config["model_steps"], "env": env}
+                for env in [{}, *SIMULATOR_VARIANTS.values()] for b in behaviours]
     keys = make_grid(["markov"], ["Hexapod-v0"], config["markov_seeds"], settings)
     return keys + make_grid(["markov"], ["NonMarkov-v0"], config["markov_seeds"],
                             [{"behaviour": "random", "trials": config["markov_steps"] // 2}])
@@ -203,6 +205,7 @@ def markov_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str,
 def run_markov(key: dict[str, Any]) -> dict[str, Any]:
     """One measurement of :func:`markov_keys`."""
     import sb3_traces  # noqa: F401  (registers the envs in a fresh worker)
+    from benchmarks.hexapod import MODEL_SEED
     from benchmarks.hexapod_gait_values import gait_values
     from benchmarks.hexapod_rollouts import boltzmann_policy, random_policy, roll_out
 
@@ -212,6 +215,8 @@ def run_markov(key: dict[str, Any]) -> dict[str, Any]:
     if settings["behaviour"] == "random":
         policy = random_policy
     else:
-        policy = boltzmann_policy(gait_values(settings["gamma"], settings["model_steps"], 7), settings["temperature"])
+        params = tuple(sorted(settings["env"].get("params", {}).items()))
+        q = gait_values(settings["gamma"], settings["model_steps"], MODEL_SEED, params)
+        policy = boltzmann_policy(q, settings["temperature"])
     trajectory = roll_out(policy, settings["steps"], 500 + seed, env_kwargs=settings["env"])
     return hexapod_dependence(trajectory, settings["gamma"], seed)

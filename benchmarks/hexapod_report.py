@@ -11,10 +11,12 @@ from benchmarks.hexapod_analysis import (
     ABOUT_5000,
     LEARNERS,
     MUCH,
-    References,
+    references_by_variant,
     cells,
+    env_label,
     judge_cell,
     measure_run,
+    run_groups,
     split_records,
 )
 from benchmarks.hexapod_criteria import COMPARABLE_SHARE, HOLD_STEPS, steps_summary
@@ -23,6 +25,7 @@ from benchmarks.hexapod_rollouts import GAIT_TABLE, roll_out, table_policy
 from benchmarks.hexapod_rule import REWARD_UNIT, Setting, q_init_for, setting_label
 from benchmarks.markdown import markdown_table
 from benchmarks.stats import format_ci
+from sb3_traces.sweep.grid import canonical_json
 
 STYLES = {
     "gait": {"color": "black", "linestyle": "--"},
@@ -52,8 +55,8 @@ def gait_facts(steps: int = 20_000, seed: int = 0) -> dict[str, float]:
             "boxes": int(np.unique(trajectory.boxes[1000:]).size)}
 
 
-def _measures(group, references):
-    return [measure_run(record, references) for record in group]
+def _measures(group, by_variant):
+    return [measure_run(record, by_variant) for record in group]
 
 
 def _ci_or_dash(values: list[float]) -> str:
@@ -68,73 +71,101 @@ def _row(label: str, measures) -> list[str]:
             steps_summary([m.comparable for m in measures])]
 
 
-RESULT_HEADER = ["learner, setting", "on-line, first 10,000", "on-line, whole run", "greedy at 5,000",
+RESULT_HEADER = ["learner, setting, protocol", "on-line, first 10,000", "on-line, whole run", "greedy at 5,000",
                  "greedy at the end", "non-policy actions", "on-line level held (runs, median step)",
                  "greedy level (runs, median step)", "comparable (runs, median step)"]
 
 
-def rule_rows(stages, references, rules) -> list[list[str]]:
-    """The learners at their rule settings, the shared one and the old one, continuing and truncated."""
+def named_settings(rules) -> list[tuple[str, dict[str, Setting]]]:
+    """``(title, {learner: setting})`` of the per-learner rule, the shared rule and the old settings."""
     from benchmarks.hexapod import OLD_SETTINGS
 
-    grid, variants = cells(stages["grid"]), cells(stages.get("variant", []))
+    return [("rule", rules["per_learner"]), ("shared", {n: rules["shared"] for n in LEARNERS}),
+            ("old (q_init 0)", OLD_SETTINGS)]
+
+
+def rule_rows(groups, by_variant, rules) -> list[list[str]]:
+    """The learners at the named settings under every protocol they were run with."""
     rows = []
-    for title, chosen in (("rule", rules["per_learner"]), ("shared", {n: rules["shared"] for n in LEARNERS}),
-                          ("old", OLD_SETTINGS)):
-        for protocol, source in (("continuing", grid), ("truncated", variants)):
+    for title, chosen in named_settings(rules):
+        for protocol, group_cells in groups.items():
             for name in LEARNERS:
-                group = source.get((name, tuple(chosen[name])))
+                group = group_cells.get((name, tuple(chosen[name])))
                 if group:
                     label = f"{LEARNER_LABELS[name]}, {title}: {setting_label(tuple(chosen[name]))}, {protocol}"
-                    rows.append(_row(label, _measures(group, references)))
+                    rows.append(_row(label, _measures(group, by_variant)))
     return rows
 
 
-def claims_rows(grid_cells, references, settings: list[tuple[str, dict[str, Setting]]]) -> list[list[str]]:
-    """The three claims for each named pair of settings (C-Trace's, QL's)."""
+def claims_rows(groups, by_variant, rules) -> list[list[str]]:
+    """The three claims at each named pair of settings, under every protocol run with both."""
     rows = []
-    for title, chosen in settings:
-        ctrace = _measures(grid_cells[("ctrace", tuple(chosen["ctrace"]))], references)
-        qlearning = _measures(grid_cells[("qlearning", tuple(chosen["qlearning"]))], references)
-        claims = judge_cell(ctrace, qlearning, references.gait)
-        d, h, _ = claims.faster
-        dl, hl, _ = claims.less_successful
-        rows += [
-            [title, "C-Trace learns faster than QL (on-line, first 10,000 steps)", f"{d:+,.0f} ± {h:,.0f}",
-             claims.faster_verdict],
-            [title, f"C-Trace comparable to the gait in about 5,000 steps (half the runs by {ABOUT_5000:,})",
-             f"C-Trace {claims.comparable}; QL {judge_cell(qlearning, ctrace, references.gait).comparable}",
-             claims.comparable_verdict],
-            [title, f"QL much less successful (on-line, whole run; much = {MUCH:.0%} of the gait)",
-             f"{dl:+,.0f} ± {hl:,.0f}", claims.less_verdict],
-        ]
+    for title, chosen in named_settings(rules):
+        for protocol, group_cells in groups.items():
+            ctrace_group = group_cells.get(("ctrace", tuple(chosen["ctrace"])))
+            qlearning_group = group_cells.get(("qlearning", tuple(chosen["qlearning"])))
+            if not ctrace_group or not qlearning_group:
+                continue
+            ctrace, qlearning = _measures(ctrace_group, by_variant), _measures(qlearning_group, by_variant)
+            gait = by_variant[env_label(ctrace_group[0])].gait
+            claims, reverse = judge_cell(ctrace, qlearning, gait), judge_cell(qlearning, ctrace, gait)
+            (d, h, _), (dl, hl, _) = claims.faster, claims.less_successful
+            where = f"{title}, {protocol}"
+            rows += [
+                [where, "C-Trace learns faster than QL (on-line, first 10,000 steps)", f"{d:+,.0f} ± {h:,.0f}",
+                 claims.faster_verdict],
+                [where, f"C-Trace comparable to the gait in about 5,000 steps (half the runs by {ABOUT_5000:,})",
+                 f"C-Trace {claims.comparable}; QL {reverse.comparable}", claims.comparable_verdict],
+                [where, f"QL much less successful (on-line, whole run; much = {MUCH:.0%} of the gait)",
+                 f"{dl:+,.0f} ± {hl:,.0f}", claims.less_verdict],
+            ]
     return rows
 
 
-def sensitivity(grid_cells, references, config) -> tuple[list[list[str]], dict[str, dict[str, int]]]:
-    """Every cell of the grid: both learners, the claims; and the claims' counts per axis value."""
+CLAIMS = ("faster", "5,000", "much less")
+
+
+def grid_settings_run(grid_cells) -> list[Setting]:
+    """The grid's settings run with both learners, in (q_init multiple, T, gamma) order."""
+    return sorted({s for (_, s) in grid_cells if all((n, s) in grid_cells for n in LEARNERS)})
+
+
+def sensitivity(grid_cells, by_variant) -> tuple[list[list[str]], dict[str, dict[str, list[int]]]]:
+    """Every cell of the grid: both learners, the claims; and the claims' counts per axis value
+    (``counts["all"]`` over every cell)."""
+    gait = by_variant["{}"].gait
     rows, counts = [], {}
-    for m in config["q_multiples"]:
-        for t in config["temperatures"]:
-            for g in config["gammas"]:
-                setting = (float(m), float(t), float(g))
-                ctrace = _measures(grid_cells[("ctrace", setting)], references)
-                qlearning = _measures(grid_cells[("qlearning", setting)], references)
-                claims = judge_cell(ctrace, qlearning, references.gait)
-                q_claims = judge_cell(qlearning, ctrace, references.gait)
-                rows.append([f"{m:g}", f"{q_init_for(m, g):,.0f}", f"{t:g} ({t / REWARD_UNIT:.2g})", f"{g:g}",
-                             f"{np.mean([x.online for x in ctrace]):,.0f} / {np.mean([x.greedy_final for x in ctrace]):,.0f}",
-                             f"{np.mean([x.online for x in qlearning]):,.0f} / {np.mean([x.greedy_final for x in qlearning]):,.0f}",
-                             f"{claims.faster[0]:+,.0f} ± {claims.faster[1]:,.0f}: {claims.faster_verdict}",
-                             f"{claims.comparable} / {q_claims.comparable}: {claims.comparable_verdict}",
-                             f"{claims.less_successful[0]:+,.0f}: {claims.less_verdict}"])
-                for axis, value in (("m", m), ("T", t), ("γ", g)):
-                    for claim, outcome in (("faster", claims.faster_verdict), ("5,000", claims.comparable_verdict),
-                                           ("much less", claims.less_verdict)):
-                        cell = counts.setdefault(f"{axis} = {value:g}", {}).setdefault(claim, [0, 0])
-                        cell[0] += outcome == "agrees"
-                        cell[1] += 1
+    for setting in grid_settings_run(grid_cells):
+        m, t, g = setting
+        ctrace = _measures(grid_cells[("ctrace", setting)], by_variant)
+        qlearning = _measures(grid_cells[("qlearning", setting)], by_variant)
+        claims, reverse = judge_cell(ctrace, qlearning, gait), judge_cell(qlearning, ctrace, gait)
+        rows.append([f"{m:g}", f"{q_init_for(m, g):,.0f}", f"{t:g} ({t / REWARD_UNIT:.2g})", f"{g:g}",
+                     f"{np.mean([x.online for x in ctrace]):,.0f} / {np.mean([x.greedy_final for x in ctrace]):,.0f}",
+                     f"{np.mean([x.online for x in qlearning]):,.0f} / {np.mean([x.greedy_final for x in qlearning]):,.0f}",
+                     f"{claims.faster[0]:+,.0f} ± {claims.faster[1]:,.0f}: {claims.faster_verdict}",
+                     f"{claims.comparable.split()[0]} / {reverse.comparable.split()[0]}: {claims.comparable_verdict}",
+                     f"{claims.less_successful[0]:+,.0f}: {claims.less_verdict}"])
+        for label in (f"m = {m:g}", f"T = {t:g}", f"γ = {g:g}", "all"):
+            for claim, outcome in zip(CLAIMS, (claims.faster_verdict, claims.comparable_verdict,
+                                               claims.less_verdict)):
+                cell = counts.setdefault(label, {}).setdefault(claim, [0, 0, 0])
+                cell[0] += outcome == "agrees"
+                cell[1] += outcome.startswith("disagrees")
+                cell[2] += 1
     return rows, counts
+
+
+def count_rows(counts) -> list[list[str]]:
+    def both(c):
+        return f"{c[0]} / {c[1]} / {c[2]}"
+
+    def order(label: str) -> tuple[int, float]:
+        axis, _, value = label.partition(" = ")
+        return ("m", "T", "γ", "all").index(axis), float(value or 0)
+
+    return [[label, both(c["faster"]), f"{c['5,000'][0]} / {c['5,000'][2]}", both(c["much less"])]
+            for label, c in sorted(counts.items(), key=lambda item: order(item[0]))]
 
 
 def markov_rows(markov_records) -> list[list[str]]:
@@ -149,8 +180,9 @@ def markov_rows(markov_records) -> list[list[str]]:
             label = "hexapod, random actions"
         else:
             label = f"hexapod, gait under Boltzmann T {settings['temperature']:g}, γ {settings['gamma']:g}"
-        label += ", " + "; ".join(f"{k} {v}" for k, v in settings.get("env", {}).get("params", {}).items())
-        groups.setdefault(label.rstrip(", "), []).append(record["result"])
+        if settings.get("env"):
+            label += ", " + _variant_name(settings["env"])
+        groups.setdefault(label, []).append(record["result"])
 
     def mean(results, *path):
         values = []
@@ -187,7 +219,7 @@ def deep_rows(deep_records) -> list[list[str]]:
     return rows
 
 
-def figure_panels(stages, references, rules, figure_steps) -> list[dict]:
+def figure_panels(stages, references, rules) -> list[dict]:
     grid = cells(stages["grid"])
     panels = []
     for title, chosen in (("each learner at its rule setting", rules["per_learner"]),
@@ -209,24 +241,31 @@ def figure_panels(stages, references, rules, figure_steps) -> list[dict]:
 
 def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dict[str, Any], scale: str,
                  out: Path) -> str:
-    from benchmarks.hexapod import SCALES
+    from benchmarks.hexapod import SCALES, SIMULATOR_VARIANTS
 
     config = SCALES[scale]
     stages = split_records(records)
-    references = References.from_records(stages["reference"])
+    by_variant = references_by_variant(stages["reference"])
+    references = by_variant["{}"]
     grid_cells = cells(stages["grid"])
     steps = config["steps"]
-    figure_five(figure_panels(stages, references, rules, config["figure_steps"]), out / "forward_mickeys.png",
+    figure_five(figure_panels(stages, references, rules), out / "forward_mickeys.png",
                 config["figure_steps"])
     for kind, metric, file in (("on-line, whole run", lambda m: m.online, "sensitivity_online.png"),
                                ("greedy at the end", lambda m: m.greedy_final, "sensitivity_greedy.png")):
-        values = {name: {s: float(np.mean([metric(measure_run(r, references)) for r in group]))
+        values = {name: {s: float(np.mean([metric(measure_run(r, by_variant)) for r in group]))
                          for (n, s), group in grid_cells.items() if n == name} for name in LEARNERS}
         sensitivity_maps(values, config["q_multiples"], config["temperatures"], config["gammas"], out / file,
                          f"Forward mickeys per 100 steps, {kind} (mean of {len(config['seeds'])} seeds)", references.gait)
     facts = gait_facts(min(steps, 20_000))
-    sensitivity_table, counts = sensitivity(grid_cells, references, config)
-    named = [("rule (each its own)", rules["per_learner"]), ("shared setting", {n: rules["shared"] for n in LEARNERS})]
+    sensitivity_table, counts = sensitivity(grid_cells, by_variant)
+    groups = run_groups(stages, SIMULATOR_VARIANTS)
+    variant_rows = []
+    for name, env in SIMULATOR_VARIANTS.items():
+        refs = by_variant.get(canonical_json(env))
+        if refs is not None:
+            matched = ", ".join(f"T {t:g}, γ {g:g}: {v:,.0f}" for (t, g), v in refs.matched.items())
+            variant_rows.append([name, f"`{env}`", f"{refs.gait:,.0f}", f"{refs.random:,.0f}", matched])
     matched_rows = [[f"{t:g} ({t / REWARD_UNIT:.2g})", *[f"{references.matched[(float(t), float(g))]:,.0f}"
                                                           for g in config["gammas"]]] for t in config["temperatures"]]
     tuning_rows = []
@@ -278,6 +317,10 @@ def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dic
         + f" (search scores on {len(config['hill_climb']['seeds'])} seeds x {config['hill_climb']['steps']:,} steps); "
         "the winner is evaluated afresh on the reported seeds above.",
         "",
+        "Simulator variants (labelled refinements, run at the rule's settings; never tuned): references on each.",
+        "",
+        markdown_table(["variant", "env options", "gait", "random actions", "gait under exploration"], variant_rows),
+        "",
         "## The rule for q_init, T and gamma (both learners alike)",
         "",
         "Grid: q_init = m x 62 / (1 - γ) (m x the discounted value of walking at the gait's reward per step) for "
@@ -297,14 +340,14 @@ def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dic
         "",
         "## Results at the chosen settings (reported seeds)",
         "",
-        markdown_table(RESULT_HEADER, rule_rows(stages, references, rules)),
+        markdown_table(RESULT_HEADER, rule_rows(groups, by_variant, rules)),
         "",
         "![figure 5](forward_mickeys.png)",
         "",
         "## The paper's claims",
         "",
         markdown_table(["settings", "claim", "measured (C-Trace − QL)", "verdict"],
-                       claims_rows(grid_cells, references, named)),
+                       claims_rows(groups, by_variant, rules)),
         "",
         "### In every cell of the grid (the sensitivity)",
         "",
@@ -314,11 +357,11 @@ def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dic
         markdown_table(["m", "q_init", "T (/ 62)", "γ", "C-Trace", "QL", "faster (first 10,000)",
                         "comparable by 7,500", "much less (whole run)"], sensitivity_table),
         "",
-        "Cells where each claim agrees, by the value of one axis (over the other two):",
+        "Cells where each claim agrees (and, for the comparisons, where it is reversed: QL better), by the value of "
+        "one axis over the other two:",
         "",
-        markdown_table(["axis value", "C-Trace faster", "about 5,000 steps", "QL much less successful"],
-                       [[label, *[f"{c[claim][0]}/{c[claim][1]}" for claim in ("faster", "5,000", "much less")]]
-                        for label, c in counts.items()]),
+        markdown_table(["axis value", "C-Trace faster (agrees / reversed / cells)", "about 5,000 steps (agrees / cells)",
+                        "QL much less successful (agrees / reversed / cells)"], count_rows(counts)),
         "",
         "![on-line sensitivity](sensitivity_online.png)",
         "",
@@ -364,6 +407,12 @@ def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dic
     return text
 
 
+def _variant_name(env: dict[str, Any]) -> str:
+    from benchmarks.hexapod import SIMULATOR_VARIANTS
+
+    return next(name for name, options in SIMULATOR_VARIANTS.items() if options == env)
+
+
 def _span(values) -> str:
     """``"0-9"`` (or ``"100"`` for one value)."""
     ordered = sorted(set(values))
@@ -372,3 +421,45 @@ def _span(values) -> str:
 
 def _other(name: str) -> str:
     return LEARNERS[1 - LEARNERS.index(name)]
+
+
+def summary(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
+    """``REPORT.md``'s hexapod section and its rows of the claims table (``reproduce.py``)."""
+    from benchmarks.hexapod import SIMULATOR_VARIANTS, choose_rules
+
+    stages = split_records(records)
+    rules = choose_rules(stages["tuning"])
+    by_variant = references_by_variant(stages["reference"])
+    references = by_variant["{}"]
+    groups = run_groups(stages, SIMULATOR_VARIANTS)
+    _, counts = sensitivity(groups["continuing"], by_variant)
+    every = counts["all"]
+    seeds = _span(r["key"]["seed"] for r in stages["grid"])
+    steps = stages["grid"][0]["key"]["settings"]["steps"]
+    lines = [
+        "## 3. Hexapod learning to walk (simulated)",
+        "",
+        f"{steps:,} steps per run, continuing (no resets, as the paper's robot), seeds {seeds}; nett forward mickeys "
+        f"per 100 steps. q_init, T and gamma by one rule for both learners, chosen on tuning seeds from a grid of "
+        f"{every['faster'][2]} cells that is also run on the reported seeds (the sensitivity). References: the "
+        f"hand-crafted gait {references.gait:,.0f}, the gait under the learners' exploration (table in the report), "
+        f"the best box policy found {references.best_box or float('nan'):,.0f}, random actions {references.random:,.0f}. "
+        f"Comparable = greedy >= {COMPARABLE_SHARE:.0%} of the gait and on-line >= {COMPARABLE_SHARE:.0%} of the gait "
+        "under the same exploration over 1,000 steps. Rule, references, every cell, the non-Markov measure and the "
+        "SB3 baselines (kept): [hexapod/report.md](hexapod/report.md).",
+        "",
+        markdown_table(RESULT_HEADER, rule_rows(groups, by_variant, rules)),
+        "",
+        "![hexapod](hexapod/forward_mickeys.png)",
+        "",
+    ]
+    rule = {row[1]: row for row in claims_rows({"continuing": groups["continuing"]}, by_variant, rules)
+            if row[0].startswith("rule,")}
+    texts = list(rule)
+    spread = [f"agrees in {every['faster'][0]}/{every['faster'][2]} grid cells, reversed in {every['faster'][1]}",
+              f"agrees in {every['5,000'][0]}/{every['5,000'][2]} grid cells",
+              f"agrees in {every['much less'][0]}/{every['much less'][2]} grid cells, reversed in "
+              f"{every['much less'][1]}"]
+    claims = [[f"Hexapod: {text} — at the rule's settings", f"{rule[text][2]}; {extra}", rule[text][3]]
+              for text, extra in zip(texts, spread)]
+    return lines, claims

@@ -84,43 +84,10 @@ def nonmarkov_section(records: list[dict[str, Any]]) -> tuple[list[str], list[li
 
 
 def hexapod_section(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
-    online = _by_algorithm(records, lambda r: r["result"]["online_mean"])
-    last = _by_algorithm(records, lambda r: float(np.mean(r["result"]["curve"][-10:])))
-    greedy = _by_algorithm(records, lambda r: r["result"]["greedy_eval"])
-    gait = float(np.mean(online["gait"]))
-    reached = _by_algorithm(records, lambda r: hexapod.steps_to_level(r["result"]["curve"], gait))
-    steps = records[0]["key"]["settings"]["steps"]
-    rows = []
-    for name in online:
-        hits = [s for s in reached[name] if s is not None]
-        rows.append([name, format_ci(online[name], 0), format_ci(last[name], 0),
-                     "-" if name in hexapod.REFERENCES else format_ci(greedy[name], 0),
-                     "-" if name in hexapod.REFERENCES else f"{len(hits)}/{len(reached[name])}"
-                     + (f", median {int(np.median(hits)):,}" if hits else "")])
-    lines = [
-        "## 3. Hexapod learning to walk (simulated)",
-        "",
-        f"{steps:,} training steps per run, {len(online['ctrace'])} seeds; nett forward mickeys per 100 steps. "
-        f"The hand-crafted gait makes {gait:.0f}. Details and the temperature choice: [hexapod/report.md](hexapod/report.md).",
-        "",
-        markdown_table(["algorithm", "on-line, whole run", "on-line, last 1,000 steps", "greedy after training",
-                        "reached gait level (runs, median step)"], rows),
-        "",
-        "![hexapod](hexapod/forward_mickeys.png)",
-        "",
-    ]
-    claims = [
-        _comparison("Hexapod: C-Trace learns to walk faster than 1-step QL (on-line, whole run)", online, "ctrace", "qlearning",
-                    "mickeys/100 steps", 0),
-        _comparison("Hexapod: C-Trace ends at a better gait than 1-step QL (on-line, last 1,000 steps)", last, "ctrace",
-                    "qlearning", "mickeys/100 steps", 0),
-    ]
-    hits = [s for s in reached.get("ctrace", []) if s is not None]
-    claims.append(["Hexapod: a learner reaches the hand-crafted gait's level in about 5,000 steps",
-                   f"C-Trace: {len(hits)}/{len(reached.get('ctrace', []))} runs within {steps:,} steps"
-                   + (f" (median {int(np.median(hits)):,})" if hits else ""),
-                   "reached" if hits and np.median(hits) <= 10_000 else "not reproduced"])
-    return lines, claims
+    """Section 3 and its claims rows, from ``hexapod.run``'s records (``hexapod_report``)."""
+    from benchmarks.hexapod_report import summary
+
+    return summary(records)
 
 
 def _median_text(cell: list[dict[str, Any]] | None) -> str:

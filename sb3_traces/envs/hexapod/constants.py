@@ -63,8 +63,10 @@ N_BOXES = N_RANGES**4 * 2 * 2  # 1024
     P_COUNTS_PER_MM,
     P_MOUSE_SD_COUNTS,
     P_DROPOUT_PROB,
-) = range(15)
-N_PARAMS = 15
+    P_STANCE_SPEED,
+    P_START_LAG,
+) = range(17)
+N_PARAMS = 17
 
 #: Default value and physical reasoning for every parameter (name -> (index, value, reason)).
 PARAMETERS: dict[str, tuple[int, float, str]] = {
@@ -145,7 +147,27 @@ PARAMETERS: dict[str, tuple[int, float, str]] = {
         0.02,
         "probability that the dragged mouse loses contact for a step and reports no motion.",
     ),
+    "stance_speed": (
+        P_STANCE_SPEED,
+        1.0,
+        "share of its free speed an alpha servo keeps while its tripod pushes the body (stance "
+        "stroke, feet down): a hobby servo's speed falls about linearly with load torque. 1 (the "
+        "default) ignores the load; the loaded-servos variant (LOADED_SERVOS) uses 0.75, a push of "
+        "about a quarter of the servo's stall torque.",
+    ),
+    "start_lag": (
+        P_START_LAG,
+        0.0,
+        "seconds of a period a servo loses when it starts from rest or reverses (the next 20 ms "
+        "pulse frame, motor spin-up, gear backlash); a servo still turning the same way keeps its "
+        "speed. 0 (the default) responds at once; the loaded-servos variant uses 0.05 s. Which "
+        "servos are still turning is state the boxes do not show.",
+    ),
 }
+
+#: The labelled "loaded servos" refinement (not the default): ``gym.make("Hexapod-v0",
+#: params=LOADED_SERVOS)``. Values from the reasoning in ``PARAMETERS``, fixed before any run.
+LOADED_SERVOS = {"stance_speed": 0.75, "start_lag": 0.05}
 
 #: Noise draws per step: servo travel (4 normals), servo settle (4 normals).
 SERVO_NOISE_SIZE = 8
@@ -175,6 +197,10 @@ def hexapod_params(**overrides: float) -> np.ndarray:
         params[PARAMETERS[name][0]] = value
     if params[P_CONTROL_PERIOD] <= 0.0:
         raise ValueError("Hexapod parameter 'control_period' must be > 0 seconds")
+    if not 0.0 < params[P_STANCE_SPEED] <= 1.0:
+        raise ValueError("Hexapod parameter 'stance_speed' is a share of the free speed; give a value in (0, 1]")
+    if not params[P_START_LAG] < params[P_CONTROL_PERIOD]:
+        raise ValueError("Hexapod parameter 'start_lag' must be shorter than 'control_period'")
     for name in ("dropout_prob", "slip_mean"):
         if params[PARAMETERS[name][0]] > 1.0:
             raise ValueError(f"Hexapod parameter {name!r} is a fraction; give a value in [0, 1]")

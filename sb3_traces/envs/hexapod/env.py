@@ -2,18 +2,35 @@
 
 A continuing task (never ``terminated``); the registered ``TimeLimit`` of
 ``constants.MAX_EPISODE_STEPS`` = 1000 steps truncates it for reporting (10 of the paper's 100-step
-windows). Each step: the reflexes turn the action into servo targets, the servos move for one
-control period, the body follows its planted feet and the dragged mouse counts the motion
-(``simulator.hexapod_step``; noise drawn from ``self.np_random``).
+windows). The paper's robot walked without resets: ``gym.make("Hexapod-v0", max_episode_steps=-1)``
+drops the limit (gymnasium keeps the registered one for ``max_episode_steps=None``). Each step: the
+reflexes turn the action into servo targets, the servos move for one control period, the body
+follows its planted feet and the dragged mouse counts the motion (``simulator.hexapod_step``;
+noise drawn from ``self.np_random``).
 
-Reward (EXPERIMENTS.md: positive for forward motion, negative for backward and lateral motion)::
+Reward (docs/experiments.md: positive for forward motion, negative for backward and lateral
+motion)::
 
     r = reward_scale * (forward_mickeys - lateral_penalty * |lateral_mickeys|)
 
-Magnitudes with the default constants (measured over 1000 steps): the reference gait
-(``hexapod_gait``) makes ~7400 forward mickeys per 100 steps (~74 a step, ~37 mm), uniformly
-random actions ~2000, triggering neither or both ~0 after the first strokes. Choose an
-exploration temperature relative to these values (or set ``reward_scale``).
+Magnitudes with the default constants (measured over 20,000 steps): the reference gait
+(``hexapod_gait``) makes ~7400 forward mickeys per 100 steps (~74 a step, ~37 mm) and earns ~62 a
+step, uniformly random actions ~2000, triggering neither or both ~0 after the first strokes.
+Choose an exploration temperature relative to these values (or set ``reward_scale``: scaling the
+reward by c is the same as dividing the temperature by c).
+
+**The lateral penalty costs the tripod gait ~16 % of its reward** (74 forward, 12 lateral a
+step). In each half-cycle one tripod carries the body alone, and a tripod has two legs on one
+side, so its push drifts the body sideways (``drift`` = 0.15 mm per mm pushed, plus random sway
+and the mouse's count noise). The drift changes sign with the tripod and cancels over a cycle, but
+the reward charges ``|lateral|`` every step, so the gait pays it every step; a policy that walks
+as fast with less single-tripod support would earn more (none over the boxes does:
+``benchmarks/hexapod_best_box.py``).
+
+**Loaded servos** (a labelled refinement, off by default): ``params=constants.LOADED_SERVOS``
+slows an alpha servo pushing the body and makes a servo that starts from rest or reverses lose
+part of the period (``servos.loaded_servo_step``); which servos are still turning is then state
+the boxes do not show.
 
 ``info`` carries ``forward_mickeys`` and ``lateral_mickeys`` (what the mouse reported, ints) and
 the true ``forward_mm`` / ``lateral_mm`` body motion of the step.
@@ -36,12 +53,14 @@ from sb3_traces.envs.hexapod.constants import (
     N_ACTIONS,
     N_BOXES,
     N_JOINTS,
+    P_STANCE_SPEED,
+    P_START_LAG,
     draw_noise,
     hexapod_params,
 )
 from sb3_traces.envs.hexapod.encoding import encode_box
 from sb3_traces.envs.hexapod.reflexes import action_triggers
-from sb3_traces.envs.hexapod.simulator import hexapod_step
+from sb3_traces.envs.hexapod.simulator import hexapod_step, loaded_hexapod_step
 
 def hexapod_reward(forward_mickeys: float, lateral_mickeys: float, reward_scale: float, lateral_penalty: float) -> float:
     """The domain's reward, ``reward_scale * (forward - lateral_penalty * |lateral|)`` in mickeys:
@@ -94,6 +113,8 @@ class HexapodEnv(gym.Env):
         self.lateral_penalty = float(lateral_penalty)
         self.reward_scale = float(reward_scale)
         self.params = hexapod_params(**(params or {}))
+        #: the loaded-servo refinement is on (``servos.loaded_servo_step``); else the ideal servos
+        self.loaded_servos = bool(self.params[P_STANCE_SPEED] != 1.0 or self.params[P_START_LAG] != 0.0)
         self.render_mode = render_mode
         self.action_space = spaces.Discrete(N_ACTIONS)
         if self.continuous_observation:
@@ -103,6 +124,7 @@ class HexapodEnv(gym.Env):
         else:
             self.observation_space = spaces.Discrete(N_BOXES)
         self.joints = np.zeros(N_JOINTS)
+        self.servos_moving = np.zeros(N_JOINTS)  # loaded servos: sign of each one still turning
         self.triggers = (False, False)
         self.mouse_residual = np.zeros(2)
         self.body_position_mm = np.zeros(2)  # true forward, lateral position (for rendering)
@@ -117,6 +139,7 @@ class HexapodEnv(gym.Env):
         super().reset(seed=seed)
         self.joints = np.zeros(N_JOINTS)
         self.joints[0::2] = self.np_random.uniform(-RESET_ALPHA_JITTER, RESET_ALPHA_JITTER, 2)
+        self.servos_moving = np.zeros(N_JOINTS)
         self.triggers = (False, False)
         self.mouse_residual = np.zeros(2)
         self.body_position_mm = np.zeros(2)
@@ -127,9 +150,15 @@ class HexapodEnv(gym.Env):
             raise ValueError(f"Hexapod action must be 0, 1, 2 or 3, got {action!r}")
         action = int(action)
         servo_noise, body_noise = draw_noise(self.np_random, self.noise_scale)
-        joints, forward_mm, lateral_mm, forward_mickeys, lateral_mickeys, residual = hexapod_step(
-            self.joints, action, self.mouse_residual, servo_noise, body_noise, self.params
-        )
+        if self.loaded_servos:
+            joints, self.servos_moving, forward_mm, lateral_mm, forward_mickeys, lateral_mickeys, residual = (
+                loaded_hexapod_step(self.joints, self.servos_moving, action, self.mouse_residual, servo_noise,
+                                    body_noise, self.params)
+            )
+        else:
+            joints, forward_mm, lateral_mm, forward_mickeys, lateral_mickeys, residual = hexapod_step(
+                self.joints, action, self.mouse_residual, servo_noise, body_noise, self.params
+            )
         self.joints, self.mouse_residual = joints, residual
         self.triggers = action_triggers(action)
         self.body_position_mm += (forward_mm, lateral_mm)
