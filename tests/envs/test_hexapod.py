@@ -324,3 +324,96 @@ def test_render_and_bad_input():
         HexapodEnv(render_mode="human")
     with pytest.raises(ValueError, match="noise_scale"):
         HexapodEnv(noise_scale=-1.0)
+
+
+# --- (6) loaded servos (a labelled refinement) and the documented simulator facts ---------------
+from sb3_traces.envs.hexapod.constants import LOADED_SERVOS, P_ALPHA_SPEED, P_START_LAG  # noqa: E402
+from sb3_traces.envs.hexapod.servos import loaded_servo_step  # noqa: E402
+from sb3_traces.envs.hexapod.simulator import loaded_hexapod_step  # noqa: E402
+
+
+def test_loaded_servos_at_their_defaults_are_the_ideal_servos_bit_for_bit():
+    rng = np.random.default_rng(5)
+    params = hexapod_params()
+    for _ in range(200):
+        joints = np.array([rng.uniform(-1, 1), rng.uniform(0, 1), rng.uniform(-1, 1), rng.uniform(0, 1)])
+        targets = np.array([rng.uniform(-1, 1), rng.uniform(0, 1), rng.uniform(-1, 1), rng.uniform(0, 1)])
+        noise = rng.standard_normal(SERVO_NOISE_SIZE)
+        moving = rng.integers(-1, 2, 4).astype(float)
+        after, _ = loaded_servo_step(joints, targets, moving, noise, params)
+        np.testing.assert_array_equal(after, servo_step(joints, targets, noise, params))
+        body = np.append(rng.standard_normal(5), rng.random())
+        action, residual = int(rng.integers(4)), rng.random(2)
+        ideal = hexapod_step(joints, action, residual, noise, body, params)
+        loaded = loaded_hexapod_step(joints, moving, action, residual, noise, body, params)
+        np.testing.assert_array_equal(loaded[0], ideal[0])
+        assert loaded[2:-1] == ideal[1:-1]
+        np.testing.assert_array_equal(loaded[-1], ideal[-1])
+
+
+def test_start_lag_costs_a_servo_starting_from_rest_or_reversing_but_not_one_still_turning():
+    params = hexapod_params(start_lag=0.09, servo_position_sd=0.0)
+    full = params[P_ALPHA_SPEED] * params[P_CONTROL_PERIOD]  # 1.0 normalised unit
+    lag_share = 1.0 - params[P_START_LAG] / params[P_CONTROL_PERIOD]  # 0.75
+    joints, targets = np.array([-1.0, 1.0, -1.0, 1.0]), np.array([1.0, 1.0, 1.0, 1.0])  # lifted, swinging forward
+    for moving, expected in (((0.0, 0.0, 0.0, 0.0), lag_share), ((1.0, 0.0, 1.0, 0.0), 1.0), ((-1.0, 0.0, -1.0, 0.0), lag_share)):
+        after, still = loaded_servo_step(joints, targets, np.array(moving), NO_SERVO_NOISE, params)
+        np.testing.assert_allclose(after[[0, 2]], -1.0 + full * expected)
+        np.testing.assert_array_equal(still, [1.0, 0.0, 1.0, 0.0])  # short of the target, still turning
+    after, still = loaded_servo_step(np.array([0.9, 1.0, 0.9, 1.0]), targets, np.zeros(4), NO_SERVO_NOISE, params)
+    np.testing.assert_array_equal(after, targets)
+    np.testing.assert_array_equal(still, np.zeros(4))  # reached: at rest next period
+
+
+def test_stance_speed_slows_only_an_alpha_servo_pushing_with_its_feet_down():
+    params = hexapod_params(stance_speed=0.5, servo_position_sd=0.0)
+    joints = np.array([1.0, 0.0, 1.0, 1.0])  # A planted, B lifted
+    targets = reflex_targets(joints, TRIGGER_B, params)  # A sweeps back on the ground, B swings forward
+    after, _ = loaded_servo_step(joints, targets, np.array([-1.0, 0.0, 1.0, 0.0]), NO_SERVO_NOISE, params)
+    assert after[0] == pytest.approx(1.0 - 0.5)  # half speed while pushing the body
+    assert after[2] == 1.0  # B was already at the front: target reached
+
+
+def test_loaded_servos_option_changes_the_robot_and_leaves_the_default_alone():
+    default, loaded = HexapodEnv(), HexapodEnv(params=LOADED_SERVOS)
+    assert not default.loaded_servos and loaded.loaded_servos
+    for env in (default, loaded):
+        env.reset(seed=4)
+        for _ in range(30):
+            env.step(alternating_tripod_gait(env._observation()))
+    assert not np.array_equal(default.joints, loaded.joints)
+    assert np.any(loaded.servos_moving != 0.0)
+    loaded.reset(seed=4)
+    np.testing.assert_array_equal(loaded.servos_moving, np.zeros(4))
+    with pytest.raises(ValueError, match="stance_speed"):
+        hexapod_params(stance_speed=0.0)
+    with pytest.raises(ValueError, match="stance_speed"):
+        hexapod_params(stance_speed=1.5)
+    with pytest.raises(ValueError, match="start_lag"):
+        hexapod_params(start_lag=0.36)
+
+
+def _gait_rollout(steps, seed):
+    env = HexapodEnv()
+    obs, _ = env.reset(seed=seed)
+    forward, rewards, alphas = [], [], []
+    for _ in range(steps):
+        obs, reward, _, _, info = env.step(alternating_tripod_gait(obs))
+        forward.append(info["forward_mickeys"])
+        rewards.append(reward)
+        alphas += [env.joints[0], env.joints[2]]
+    return np.array(forward), np.array(rewards), np.array(alphas)
+
+
+def test_documented_facts_lateral_penalty_costs_the_gait_about_16_percent_and_mid_stroke_splits():
+    forward, rewards, alphas = _gait_rollout(5_000, seed=2)
+    assert 0.13 < 1.0 - rewards.mean() / forward.mean() < 0.20  # 74 forward, 62 earned a step
+    mid = alphas[np.abs(alphas) < 0.5]
+    assert 0.3 < (mid >= ALPHA_EDGES[1]).mean() < 0.7  # mid-stroke alphas fall on both sides of 0
+
+
+def test_continuing_without_the_time_limit_needs_minus_one():
+    assert isinstance(gym.make("Hexapod-v0", max_episode_steps=None), gym.wrappers.TimeLimit)  # gymnasium keeps it
+    env = gym.make("Hexapod-v0", max_episode_steps=-1)
+    env.reset(seed=0)
+    assert not any(env.step(3)[3] for _ in range(1_200))  # never truncated

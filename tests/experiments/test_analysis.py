@@ -10,7 +10,6 @@ import pytest
 
 from benchmarks.cartpole import censored_median
 from benchmarks.exploration_rule import choose_temperatures
-from benchmarks.hexapod import per_window, steps_to_level
 from benchmarks.nonmarkov_reference import (
     best_memoryless_payoff,
     deterministic,
@@ -79,13 +78,6 @@ def test_censored_runs_count_as_never_learning():
     median, low, high = censored_median(results)
     assert (median, low) == (30.0, 20.0) and math.isinf(high)
     assert math.isinf(censored_median([{"censored": True}] * 3)[0])
-
-
-def test_hexapod_windows_and_level():
-    counts = list(range(250))
-    np.testing.assert_array_equal(per_window(counts, 250), [sum(range(100)), sum(range(100, 200))])
-    assert steps_to_level([0, 0, 10, 10, 10, 10, 10], level=8.0, smooth=5) == 600  # (0+10*4)/5 = 8 at the 6th window
-    assert steps_to_level([0, 1, 2], level=8.0, smooth=2) is None
 
 
 def test_welch_difference_by_hand():

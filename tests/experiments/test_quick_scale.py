@@ -37,11 +37,24 @@ def test_nonmarkov_quick(tmp_path):
 def test_hexapod_quick(tmp_path):
     records = hexapod.run("quick", tmp_path, SERIAL)
     report = (tmp_path / "report.md").read_text()
-    assert "| gait |" in report and "chosen T" in report and _is_png(tmp_path / "forward_mickeys.png")
-    gait = [r["result"] for r in records if r["key"]["algorithm"] == "gait"]
-    random = [r["result"] for r in records if r["key"]["algorithm"] == "random"]
-    assert min(g["online_mean"] for g in gait) > max(r["online_mean"] for r in random)  # the gait walks
-    assert all(len(r["result"]["curve"]) == 3_000 // hexapod.WINDOW for r in records)
+    assert "The gait under exploration" in report and "## The paper's claims" in report
+    assert "How non-Markov are the boxes?" in report and "SB3 deep baselines" in report
+    for figure in ("forward_mickeys.png", "sensitivity_online.png", "sensitivity_greedy.png"):
+        assert _is_png(tmp_path / figure)
+    by_name = {}
+    for record in records:
+        by_name.setdefault(record["key"]["algorithm"], []).append(record)
+    gait, random = by_name["gait"], by_name["random"]
+    assert min(g["result"]["online_mean"] for g in gait) > max(r["result"]["online_mean"] for r in random)
+    steps = hexapod.SCALES["quick"]["steps"]
+    learners = by_name["ctrace"] + by_name["qlearning"]
+    assert sorted({round(r["key"]["settings"]["hyper"]["q_init"], 6) for r in learners}) == [0.0, 620.0]  # in every record
+    assert {r["key"]["settings"]["protocol"] for r in learners} == {"continuing", "truncated"}
+    for record in learners + gait + random + by_name["gait_boltzmann"]:
+        assert len(record["result"]["curve"]) == steps // hexapod.WINDOW
+    assert all(len(r["result"]["greedy"]) == len(r["key"]["settings"]["checkpoints"]) for r in learners)
+    assert {"markov", "dqn", "ppo", "best_box"} <= set(by_name)
+    assert hexapod.run("quick", tmp_path, SERIAL) == records  # resumed: nothing rerun
 
 
 def test_cartpole_quick(tmp_path):

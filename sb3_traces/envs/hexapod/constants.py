@@ -39,7 +39,8 @@ CONTROL_PERIOD_S = 0.36
 MAX_EPISODE_STEPS = 1000
 
 # --- observation boxes (EXPERIMENTS.md: 4 ranges per continuous variable, 2 trigger flags) ------
-#: Inner edges of the 4 alpha ranges: back / back-of-centre / front-of-centre / front.
+#: Inner edges of the 4 alpha ranges: back / back-of-centre / front-of-centre / front. A stroke's
+#: mid-point (alpha ~ 0) falls on the middle edge, so each mid-stroke phase splits into two boxes.
 ALPHA_EDGES = np.array([-0.5, 0.0, 0.5])
 #: Inner edges of the 4 beta ranges: down / low / high / up.
 BETA_EDGES = np.array([0.25, 0.5, 0.75])

@@ -7,7 +7,15 @@ most significant first::
 
     box = ((((r_alpha_A * 4 + r_beta_A) * 4 + r_alpha_B) * 4 + r_beta_B) * 2 + trig_A) * 2 + trig_B
 
-Coarse on purpose: the domain is noisy and non-Markov through this representation.
+Coarse on purpose: the paper calls its domain noisy and non-Markov through this representation.
+In this simulator the boxes turn out nearly Markov (``benchmarks/hexapod_markov.py`` measures
+it): the servos move about one alpha range per step, so the box sequence all but fixes where the
+joints are.
+
+**Mid-stroke alpha sits on a bin edge.** An alpha servo crosses its full travel (-1 to +1) in
+about two control periods, so half-way through a stroke alpha is near 0, which is the middle edge
+of ``ALPHA_EDGES``. Servo noise puts it just above or just below, so each mid-stroke phase of the
+gait splits into two boxes (about half the visits each) that a learner must value separately.
 
 Signatures (numba ``@njit``)::
 
