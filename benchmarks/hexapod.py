@@ -1,4 +1,4 @@
-"""Experiment 3: the simulated hexapod learning to walk (EXPERIMENTS.md, domain 3).
+"""Experiment 3: the simulated hexapod learning to walk (docs/experiments.md, domain 3).
 
 C-Trace against 1-step Q-learning on ``Hexapod-v0`` (1,024 boxes), run as the paper's robot
 walked: continuing, without resets (the registered 1,000-step TimeLimit removed; the truncated

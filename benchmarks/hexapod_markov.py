@@ -1,7 +1,7 @@
 """How non-Markov are the hexapod's boxes? History dependence within a box, measured.
 
 The paper calls its robot's state non-Markov "by virtue of the coarse discretised state-space"
-(EXPERIMENTS.md, domain 3). Aliasing matters to a learner only where, within one (box, action),
+(docs/experiments.md, domain 3). Aliasing matters to a learner only where, within one (box, action),
 what follows depends on the past. We measure that directly from a long trajectory, with the
 previous (box, action) as the history ``h`` and the current (box, action) as the context ``c``:
 

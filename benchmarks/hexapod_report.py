@@ -33,6 +33,7 @@ STYLES = {
     "random": {"color": "grey", "linestyle": ":"},
     "ctrace": {"color": "tab:blue", "linestyle": "-.", "linewidth": 1.0},
     "qlearning": {"color": "tab:red", "linestyle": "-.", "linewidth": 1.0},
+    "matched": {"color": "tab:purple", "linestyle": "-.", "linewidth": 1.0},
 }
 
 
@@ -227,12 +228,16 @@ def figure_panels(stages, references, rules) -> list[dict]:
         curves, lines = {}, [("deterministic gait", references.gait, STYLES["gait"])]
         if references.best_box is not None:
             lines.append(("best box policy found", references.best_box, STYLES["best_box"]))
+        explorations = {name: tuple(chosen[name])[1:] for name in LEARNERS}
+        shared = len(set(explorations.values())) == 1
         for name in LEARNERS:
-            setting = tuple(chosen[name])
-            curves[name] = [r["result"]["curve"] for r in grid[(name, setting)]]
-            matched = references.matched.get((setting[1], setting[2]))
-            if matched is not None and not any(line[1] == matched for line in lines):
-                lines.append((f"gait under T {setting[1]:g}, γ {setting[2]:g}", matched, STYLES[name]))
+            curves[name] = [r["result"]["curve"] for r in grid[(name, tuple(chosen[name]))]]
+        for exploration in dict.fromkeys(explorations.values()):
+            matched = references.matched.get(exploration)
+            owner = next(n for n in LEARNERS if explorations[n] == exploration)
+            if matched is not None:
+                lines.append((f"gait under T {exploration[0]:g}, γ {exploration[1]:g}", matched,
+                              STYLES["matched"] if shared else STYLES[owner]))
         lines.append(("random actions", references.random, STYLES["random"]))
         labels = "; ".join(f"{LEARNER_LABELS[n]} {setting_label(tuple(chosen[n]))}" for n in LEARNERS)
         panels.append({"title": f"{title}: {labels}", "curves": curves, "lines": lines})

@@ -1,6 +1,6 @@
 """The hexapod's exploration rule: q_init, temperature and gamma for both learners by one rule.
 
-The paper gives none of the three (EXPERIMENTS.md, domain 3), so they are chosen, for C-Trace and
+The paper gives none of the three (docs/experiments.md, domain 3), so they are chosen, for C-Trace and
 1-step Q-learning alike, from one grid on tuning seeds disjoint from the reported seeds, by the
 score the paper plots: the mean on-line forward mickeys per 100 steps over the whole run.
 

@@ -1,4 +1,4 @@
-"""The hexapod simulator (EXPERIMENTS.md, domain 3), split into pure compiled parts.
+"""The hexapod simulator (docs/experiments.md, domain 3), split into pure compiled parts.
 
 - ``constants``: model constants with their physical reasoning, ``hexapod_params``, ``draw_noise``.
 - ``reflexes``: (joints, action) -> servo targets for tripods A and B (host side on hardware).

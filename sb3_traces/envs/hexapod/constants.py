@@ -1,4 +1,4 @@
-"""Hexapod model constants, each with the physical reasoning behind it (EXPERIMENTS.md, domain 3).
+"""Hexapod model constants, each with the physical reasoning behind it (docs/experiments.md, domain 3).
 
 The robot: six legs, two hobby servos each, alpha (horizontal hip swing) and beta (vertical lift).
 The legs move as two tripods: A = left-front, right-middle, left-rear; B = the mirror image.
@@ -27,7 +27,7 @@ N_JOINTS = 4
 ALPHA_MIN, ALPHA_MAX = -1.0, 1.0
 BETA_MIN, BETA_MAX = 0.0, 1.0
 
-# --- actions (EXPERIMENTS.md): which tripods the action triggers ----------------------------------
+# --- actions (docs/experiments.md): which tripods the action triggers ----------------------------------
 TRIGGER_BOTH, TRIGGER_A, TRIGGER_B, TRIGGER_NEITHER = 0, 1, 2, 3
 N_ACTIONS = 4
 
@@ -38,7 +38,7 @@ CONTROL_PERIOD_S = 0.36
 #: (about 6 minutes of robot time); the task itself is continuing.
 MAX_EPISODE_STEPS = 1000
 
-# --- observation boxes (EXPERIMENTS.md: 4 ranges per continuous variable, 2 trigger flags) ------
+# --- observation boxes (docs/experiments.md: 4 ranges per continuous variable, 2 trigger flags) ------
 #: Inner edges of the 4 alpha ranges: back / back-of-centre / front-of-centre / front. A stroke's
 #: mid-point (alpha ~ 0) falls on the middle edge, so each mid-stroke phase splits into two boxes.
 ALPHA_EDGES = np.array([-0.5, 0.0, 0.5])

@@ -64,7 +64,7 @@ from sb3_traces.envs.hexapod.simulator import hexapod_step, loaded_hexapod_step
 
 def hexapod_reward(forward_mickeys: float, lateral_mickeys: float, reward_scale: float, lateral_penalty: float) -> float:
     """The domain's reward, ``reward_scale * (forward - lateral_penalty * |lateral|)`` in mickeys:
-    positive for forward motion, negative for backward and lateral motion (EXPERIMENTS.md, domain 3).
+    positive for forward motion, negative for backward and lateral motion (docs/experiments.md, domain 3).
     The simulator and the serial hardware env (a real mouse) both use it."""
     return reward_scale * (forward_mickeys - lateral_penalty * abs(lateral_mickeys))
 

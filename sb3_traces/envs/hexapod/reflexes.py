@@ -1,4 +1,4 @@
-"""Built-in reflex controller (EXPERIMENTS.md, domain 3): (joints, action) -> servo targets.
+"""Built-in reflex controller (docs/experiments.md, domain 3): (joints, action) -> servo targets.
 
 A *triggered* group lifts if its feet are on the ground and swings forward if already lifted; an
 *untriggered* group drops if lifted and swings backward if on the ground. "Lifted" means
