@@ -56,6 +56,7 @@ from benchmarks.hexapod_rule import per_learner_rule, q_init_for, setting_of, sh
 from sb3_traces.envs.hexapod.constants import LOADED_SERVOS
 from sb3_traces.registry import ALGOS
 from sb3_traces.sweep import make_grid
+from sb3_traces.sweep.grid import canonical_json
 
 DEEP_ENV_ID = "HexapodContinuous-v0"
 EVAL_STEPS = 1_000
@@ -74,6 +75,7 @@ SCALES = {
               "checkpoints": (1_000, 2_000), "model_steps": 5_000, "figure_steps": 2_000,
               "deep": ("dqn", "ppo"), "deep_seeds": range(2), "deep_steps": 2_000,
               "markov_steps": 5_000, "markov_seeds": range(1),
+              "variant_grid": {"q_multiples": (0.0, 1.0), "temperatures": (10.0,), "gammas": (0.9,)},
               "hill_climb": {"seeds": (0,), "steps": 600, "passes": 1, "boxes": 4}},
     "paper": {"steps": 20_000, "seeds": range(10), "tuning_seeds": range(100, 105),
               "q_multiples": (0.0, 0.5, 1.0, 2.0), "temperatures": (3.0, 10.0, 30.0, 100.0),
@@ -82,6 +84,8 @@ SCALES = {
               "model_steps": 100_000, "figure_steps": 10_000,
               "deep": DEEP_ALGOS, "deep_seeds": range(10), "deep_steps": 20_000,
               "markov_steps": 200_000, "markov_seeds": range(3),
+              "variant_grid": {"q_multiples": (0.0, 0.5, 1.0, 2.0), "temperatures": (3.0, 10.0, 30.0, 100.0),
+                               "gammas": (0.9, 0.95)},
               "hill_climb": {"seeds": (0, 1, 2), "steps": 3_000, "passes": 2, "boxes": 60}},
 }
 
@@ -190,9 +194,12 @@ def run_hexapod(key: dict[str, Any]) -> dict[str, Any]:
 
 
 # --------------------------------------------------------------------------- the grids
-def grid_settings(config: dict[str, Any], checkpoints) -> list[dict[str, Any]]:
-    return [learner_settings(m, t, g, config["steps"], checkpoints)
-            for m in config["q_multiples"] for t in config["temperatures"] for g in config["gammas"]]
+def grid_settings(config: dict[str, Any], checkpoints, env: dict[str, Any] | None = None,
+                  axes: dict[str, Any] | None = None) -> list[dict[str, Any]]:
+    """Learner settings of every (q_init multiple, T, gamma) cell of ``axes`` (default: the grid's)."""
+    axes = axes or config
+    return [learner_settings(m, t, g, config["steps"], checkpoints, env=env)
+            for m in axes["q_multiples"] for t in axes["temperatures"] for g in axes["gammas"]]
 
 
 def grid_keys(config: dict[str, Any], seeds, checkpoints) -> list[dict[str, Any]]:
@@ -216,7 +223,8 @@ def reference_keys(config: dict[str, Any], temperature_gammas=None, env: dict[st
 
 def variant_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str, Any]]:
     """Learner runs beside the grid: the truncated protocol at each learner's rule setting, the
-    shared one and the old one; each simulator variant at the rule and shared settings."""
+    shared one and the old one; each simulator variant at the rule and shared settings and over
+    the smaller ``variant_grid`` (its sensitivity)."""
     keys = []
     for name in LEARNERS:
         truncated = [rules["per_learner"][name], rules["shared"], OLD_SETTINGS[name]]
@@ -224,15 +232,18 @@ def variant_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str
             keys += make_grid([name], [ENV_ID], config["seeds"],
                               [learner_settings(*setting, config["steps"], config["checkpoints"], "truncated")])
         for env in SIMULATOR_VARIANTS.values():
-            for setting in dict.fromkeys([rules["per_learner"][name], rules["shared"]]):
-                keys += make_grid([name], [ENV_ID], config["seeds"],
-                                  [learner_settings(*setting, config["steps"], config["checkpoints"], env=env)])
+            chosen = [learner_settings(*setting, config["steps"], config["checkpoints"], env=env)
+                      for setting in (rules["per_learner"][name], rules["shared"])]
+            settings = chosen + grid_settings(config, config["checkpoints"], env, config["variant_grid"])
+            keys += make_grid([name], [ENV_ID], config["seeds"], list({canonical_json(s): s for s in settings}.values()))
     return keys
 
 
 def variant_reference_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str, Any]]:
     """The references on each simulator variant, at the (T, gamma) its learners run with."""
-    pairs = list(dict.fromkeys((t, g) for _, t, g in [*rules["per_learner"].values(), rules["shared"]]))
+    axes = config["variant_grid"]
+    pairs = list(dict.fromkeys([*((t, g) for _, t, g in [*rules["per_learner"].values(), rules["shared"]]),
+                                *((t, g) for t in axes["temperatures"] for g in axes["gammas"])]))
     return [key for env in SIMULATOR_VARIANTS.values()
             for key in reference_keys(config, pairs, env, gait_truncated=False)]
 

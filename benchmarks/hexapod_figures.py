@@ -61,8 +61,8 @@ def sensitivity_maps(values: dict[str, dict[tuple[float, float, float], float]],
     written in it, colours relative to ``reference`` (the gait)."""
     plt = _pyplot()
     learners = list(values)
-    figure, axes = plt.subplots(len(learners), len(gammas), figsize=(3.6 * len(gammas), 2.9 * len(learners)),
-                                squeeze=False)
+    figure, axes = plt.subplots(len(learners), len(gammas), figsize=(3.8 * len(gammas) + 1.2, 3.0 * len(learners)),
+                                squeeze=False, constrained_layout=True)
     for row, name in enumerate(learners):
         for column, gamma in enumerate(gammas):
             ax = axes[row, column]
@@ -75,8 +75,10 @@ def sensitivity_maps(values: dict[str, dict[tuple[float, float, float], float]],
                                 color="white" if grid[i, j] < 0.6 * reference else "black")
             ax.set_xticks(range(len(temperatures)), [f"{t:g}" for t in temperatures])
             ax.set_yticks(range(len(multiples)), [f"{m:g}" for m in multiples])
-            ax.set_xlabel("temperature T")
-            ax.set_ylabel("q_init multiple m")
+            if row == len(learners) - 1:
+                ax.set_xlabel("temperature T")
+            if column == 0:
+                ax.set_ylabel("q_init multiple m")
             ax.set_title(f"{LEARNER_LABELS.get(name, name)}, γ {gamma:g}", fontsize=10)
     figure.colorbar(image, ax=axes, shrink=0.8, label="share of the gait")
     figure.suptitle(title, fontsize=11)

@@ -24,9 +24,18 @@ from typing import Any, Callable
 import numpy as np
 
 
+def _joint_codes(*columns: np.ndarray) -> np.ndarray:
+    """One integer per row for the tuple of integer ``columns`` (each compressed to 0..k-1, then mixed radix)."""
+    code = np.zeros(len(columns[0]), dtype=np.int64)
+    for column in columns:
+        values, inverse = np.unique(np.asarray(column), return_inverse=True)
+        code = code * values.size + inverse.ravel()
+    return code
+
+
 def _entropy_bits(*columns: np.ndarray) -> float:
     """Plug-in entropy (bits) of the joint distribution of the integer ``columns``."""
-    _, counts = np.unique(np.stack(columns, axis=1), axis=0, return_counts=True)
+    counts = np.bincount(np.unique(_joint_codes(*columns), return_inverse=True)[1].ravel())
     p = counts / counts.sum()
     return float(-(p * np.log2(p)).sum())
 
@@ -46,9 +55,8 @@ def explained_variance_share(value: np.ndarray, history: np.ndarray, context: np
     """Pooled correlation ratio: the share of the within-context variance of ``value`` explained
     by the history, ``sum_(c,h) n (mean_ch - mean_c)^2 / sum (value - mean_c)^2`` (0 if constant)."""
     value = np.asarray(value, dtype=float)
-    _, c_index = np.unique(context, return_inverse=True)
-    _, ch_index = np.unique(np.stack([context, history], axis=1), axis=0, return_inverse=True)
-    c_index, ch_index = c_index.ravel(), ch_index.ravel()
+    c_index = np.unique(context, return_inverse=True)[1].ravel()
+    ch_index = np.unique(_joint_codes(context, history), return_inverse=True)[1].ravel()
     mean_c = (np.bincount(c_index, value) / np.bincount(c_index))[c_index]
     mean_ch = (np.bincount(ch_index, value) / np.bincount(ch_index))[ch_index]
     total = float(((value - mean_c) ** 2).sum())

@@ -131,10 +131,10 @@ def grid_settings_run(grid_cells) -> list[Setting]:
     return sorted({s for (_, s) in grid_cells if all((n, s) in grid_cells for n in LEARNERS)})
 
 
-def sensitivity(grid_cells, by_variant) -> tuple[list[list[str]], dict[str, dict[str, list[int]]]]:
+def sensitivity(grid_cells, by_variant, variant: str = "{}") -> tuple[list[list[str]], dict[str, dict[str, list[int]]]]:
     """Every cell of the grid: both learners, the claims; and the claims' counts per axis value
-    (``counts["all"]`` over every cell)."""
-    gait = by_variant["{}"].gait
+    (``counts["all"]`` over every cell). ``variant``: the simulator variant's :func:`env_label`."""
+    gait = by_variant[variant].gait
     rows, counts = [], {}
     for setting in grid_settings_run(grid_cells):
         m, t, g = setting
@@ -155,6 +155,28 @@ def sensitivity(grid_cells, by_variant) -> tuple[list[list[str]], dict[str, dict
                 cell[1] += outcome.startswith("disagrees")
                 cell[2] += 1
     return rows, counts
+
+
+SENSITIVITY_HEADER = ["m", "q_init", "T (/ 62)", "γ", "C-Trace", "QL", "faster (first 10,000)", "comparable by 7,500",
+                      "much less (whole run)"]
+COUNT_HEADER = ["axis value", "C-Trace faster (agrees / reversed / cells)", "about 5,000 steps (agrees / cells)",
+                "QL much less successful (agrees / reversed / cells)"]
+
+
+def variant_sensitivity_lines(groups, by_variant) -> list[str]:
+    """The sensitivity tables of each simulator variant's smaller grid."""
+    from benchmarks.hexapod import SIMULATOR_VARIANTS
+
+    lines = []
+    for name, env in SIMULATOR_VARIANTS.items():
+        if name not in groups or not grid_settings_run(groups[name]):
+            continue
+        rows, counts = sensitivity(groups[name], by_variant, canonical_json(env))
+        lines += [f"### The {name} variant (`{env}`), the same claims over its grid", "",
+                  f"References on this variant: gait {by_variant[canonical_json(env)].gait:,.0f}; the comparable "
+                  "threshold uses them.", "", markdown_table(SENSITIVITY_HEADER, rows), "",
+                  markdown_table(COUNT_HEADER, count_rows(counts)), ""]
+    return lines
 
 
 def count_rows(counts) -> list[list[str]]:
@@ -223,8 +245,11 @@ def deep_rows(deep_records) -> list[list[str]]:
 def figure_panels(stages, references, rules) -> list[dict]:
     grid = cells(stages["grid"])
     panels = []
+    from benchmarks.hexapod import OLD_SETTINGS
+
     for title, chosen in (("each learner at its rule setting", rules["per_learner"]),
-                          ("both at the shared setting", {n: rules["shared"] for n in LEARNERS})):
+                          ("both at the shared setting", {n: rules["shared"] for n in LEARNERS}),
+                          ("the old settings (q_init 0, each its own T)", OLD_SETTINGS)):
         curves, lines = {}, [("deterministic gait", references.gait, STYLES["gait"])]
         if references.best_box is not None:
             lines.append(("best box policy found", references.best_box, STYLES["best_box"]))
@@ -322,7 +347,8 @@ def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dic
         + f" (search scores on {len(config['hill_climb']['seeds'])} seeds x {config['hill_climb']['steps']:,} steps); "
         "the winner is evaluated afresh on the reported seeds above.",
         "",
-        "Simulator variants (labelled refinements, run at the rule's settings; never tuned): references on each.",
+        "Simulator variants (labelled refinements with values fixed before any run, never tuned; the learners run at the "
+        "rule's settings and over a smaller grid): references on each.",
         "",
         markdown_table(["variant", "env options", "gait", "random actions", "gait under exploration"], variant_rows),
         "",
@@ -359,15 +385,14 @@ def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dic
         "C-Trace and QL side by side at the same setting; each column 'on-line / greedy at the end' (means); claim "
         "columns as above ('comparable': runs comparable by 7,500 steps, C-Trace / QL).",
         "",
-        markdown_table(["m", "q_init", "T (/ 62)", "γ", "C-Trace", "QL", "faster (first 10,000)",
-                        "comparable by 7,500", "much less (whole run)"], sensitivity_table),
+        markdown_table(SENSITIVITY_HEADER, sensitivity_table),
         "",
         "Cells where each claim agrees (and, for the comparisons, where it is reversed: QL better), by the value of "
         "one axis over the other two:",
         "",
-        markdown_table(["axis value", "C-Trace faster (agrees / reversed / cells)", "about 5,000 steps (agrees / cells)",
-                        "QL much less successful (agrees / reversed / cells)"], count_rows(counts)),
+        markdown_table(COUNT_HEADER, count_rows(counts)),
         "",
+        *variant_sensitivity_lines(groups, by_variant),
         "![on-line sensitivity](sensitivity_online.png)",
         "",
         "![greedy sensitivity](sensitivity_greedy.png)",
@@ -376,7 +401,7 @@ def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dic
         "",
         "Within one (box, action): how much the previous (box, action) tells about the next box (conditional mutual "
         "information as a share of the next box's conditional entropy) and about the reward and the discounted return "
-        "(γ 0.9; share of their within-(box, action) variance it explains); and the same with the joints' position "
+        "(at the behaviour's γ, 0.9 for random actions; share of their within-(box, action) variance it explains); and the same with the joints' position "
         "inside the box (4 sub-ranges per variable) in place of the previous box: what the box hides. Each share is "
         "corrected by its permutation baseline (`hexapod_markov.py`); 1 = decided by it, 0 = Markov.",
         "",
