@@ -401,12 +401,12 @@ def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dic
         "",
         "Within one (box, action): how much the previous (box, action) tells about the next box (conditional mutual "
         "information as a share of the next box's conditional entropy) and about the reward and the discounted return "
-        "(at the behaviour's γ, 0.9 for random actions; share of their within-(box, action) variance it explains); and the same with the joints' position "
-        "inside the box (4 sub-ranges per variable) in place of the previous box: what the box hides. Each share is "
+        "(at the behaviour's γ, 0.9 for random actions; share of their within-(box, action) variance it explains); "
+        "and the same with the joints' position inside the box (4 sub-ranges per variable) in place of the previous box: what the box hides. Each share is "
         "corrected by its permutation baseline (`hexapod_markov.py`); 1 = decided by it, 0 = Markov.",
         "",
-        markdown_table(["behaviour", "entropy of the next box given (box, action), bits", "next box: previous box", "reward: previous box",
-                        "return: previous box", "next box: position in box", "reward: position in box",
+        markdown_table(["behaviour", "entropy of the next box given (box, action), bits", "next box: previous box",
+                        "reward: previous box", "return: previous box", "next box: position in box", "reward: position in box",
                         "return: position in box"], markov_rows(stages["markov"])),
         "",
         "## Simulator facts behind the numbers",
@@ -483,13 +483,14 @@ def summary(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
         "![hexapod](hexapod/forward_mickeys.png)",
         "",
     ]
-    rule = {row[1]: row for row in claims_rows({"continuing": groups["continuing"]}, by_variant, rules)
-            if row[0].startswith("rule,")}
-    texts = list(rule)
+    judged = claims_rows({"continuing": groups["continuing"]}, by_variant, rules)
     spread = [f"agrees in {every['faster'][0]}/{every['faster'][2]} grid cells, reversed in {every['faster'][1]}",
               f"agrees in {every['5,000'][0]}/{every['5,000'][2]} grid cells",
               f"agrees in {every['much less'][0]}/{every['much less'][2]} grid cells, reversed in "
               f"{every['much less'][1]}"]
-    claims = [[f"Hexapod: {text} — at the rule's settings", f"{rule[text][2]}; {extra}", rule[text][3]]
-              for text, extra in zip(texts, spread)]
+    claims = []
+    for index, (where, text, measured, outcome) in enumerate(judged):
+        setting = where.rsplit(",", 1)[0]
+        extra = f"; {spread[index]}" if setting == "rule" else ""
+        claims.append([f"Hexapod ({setting} settings): {text}", measured + extra, outcome])
     return lines, claims

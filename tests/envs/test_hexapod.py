@@ -356,7 +356,8 @@ def test_start_lag_costs_a_servo_starting_from_rest_or_reversing_but_not_one_sti
     full = params[P_ALPHA_SPEED] * params[P_CONTROL_PERIOD]  # 1.0 normalised unit
     lag_share = 1.0 - params[P_START_LAG] / params[P_CONTROL_PERIOD]  # 0.75
     joints, targets = np.array([-1.0, 1.0, -1.0, 1.0]), np.array([1.0, 1.0, 1.0, 1.0])  # lifted, swinging forward
-    for moving, expected in (((0.0, 0.0, 0.0, 0.0), lag_share), ((1.0, 0.0, 1.0, 0.0), 1.0), ((-1.0, 0.0, -1.0, 0.0), lag_share)):
+    at_rest, still_forward, reversing = (0.0, 0.0, 0.0, 0.0), (1.0, 0.0, 1.0, 0.0), (-1.0, 0.0, -1.0, 0.0)
+    for moving, expected in ((at_rest, lag_share), (still_forward, 1.0), (reversing, lag_share)):
         after, still = loaded_servo_step(joints, targets, np.array(moving), NO_SERVO_NOISE, params)
         np.testing.assert_allclose(after[[0, 2]], -1.0 + full * expected)
         np.testing.assert_array_equal(still, [1.0, 0.0, 1.0, 0.0])  # short of the target, still turning
