@@ -256,7 +256,9 @@ def figure_panels(stages, references, rules) -> list[dict]:
         explorations = {name: tuple(chosen[name])[1:] for name in LEARNERS}
         shared = len(set(explorations.values())) == 1
         for name in LEARNERS:
-            curves[name] = [r["result"]["curve"] for r in grid[(name, tuple(chosen[name]))]]
+            runs = grid.get((name, tuple(chosen[name])), [])
+            if runs:  # the old settings are outside a small grid
+                curves[name] = [r["result"]["curve"] for r in runs]
         for exploration in dict.fromkeys(explorations.values()):
             matched = references.matched.get(exploration)
             owner = next(n for n in LEARNERS if explorations[n] == exploration)
@@ -265,7 +267,8 @@ def figure_panels(stages, references, rules) -> list[dict]:
                               STYLES["matched"] if shared else STYLES[owner]))
         lines.append(("random actions", references.random, STYLES["random"]))
         labels = "; ".join(f"{LEARNER_LABELS[n]} {setting_label(tuple(chosen[n]))}" for n in LEARNERS)
-        panels.append({"title": f"{title}: {labels}", "curves": curves, "lines": lines})
+        if curves:
+            panels.append({"title": f"{title}: {labels}", "curves": curves, "lines": lines})
     return panels
 
 
@@ -322,7 +325,9 @@ def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dic
         f"**Comparable to the hand-crafted gait** (our threshold): greedy at least {COMPARABLE_SHARE:.0%} of the "
         f"deterministic gait ({COMPARABLE_SHARE * references.gait:,.0f}) at a checkpoint, and on-line at least "
         f"{COMPARABLE_SHARE:.0%} of the gait under the same exploration, averaged over the {HOLD_STEPS:,} steps from the "
-        "step reported; a run is comparable from the later of the two first steps.",
+        "step reported; a run is comparable from the later of the two first steps. Runs of the truncated variant are "
+        "held to the same (continuing) references: the resets cost the gait "
+        f"{1 - references.gait_truncated / references.gait:.1%}.",
         "",
         "## References",
         "",
