@@ -327,7 +327,7 @@ def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dic
         f"{COMPARABLE_SHARE:.0%} of the gait under the same exploration, averaged over the {HOLD_STEPS:,} steps from the "
         "step reported; a run is comparable from the later of the two first steps. Runs of the truncated variant are "
         "held to the same (continuing) references: the resets cost the gait "
-        f"{1 - references.gait_truncated / references.gait:.1%}.",
+        f"{1 - references.gait_truncated / references.gait:.2%}.",
         "",
         "## References",
         "",
@@ -416,7 +416,7 @@ def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dic
         "",
         "## Simulator facts behind the numbers",
         "",
-        f"- The lateral penalty costs the tripod gait {facts['lateral_cost']:.0%} of its reward: it walks "
+        f"- The lateral penalty costs the tripod gait {facts['lateral_cost']:.1%} of its reward: it walks "
         f"{facts['forward']:.1f} mickeys a step forward but earns {facts['reward']:.1f}. Each half-cycle one tripod "
         "carries the body alone, and a tripod has two legs on one side, so its push drifts the body sideways "
         "(0.15 mm per mm, plus sway); the drift alternates and cancels over a cycle, but the reward charges "

@@ -406,7 +406,7 @@ def _gait_rollout(steps, seed):
     return np.array(forward), np.array(rewards), np.array(alphas)
 
 
-def test_documented_facts_lateral_penalty_costs_the_gait_about_16_percent_and_mid_stroke_splits():
+def test_documented_facts_lateral_penalty_costs_the_gait_about_17_percent_and_mid_stroke_splits():
     forward, rewards, alphas = _gait_rollout(5_000, seed=2)
     assert 0.13 < 1.0 - rewards.mean() / forward.mean() < 0.20  # 74 forward, 62 earned a step
     mid = alphas[np.abs(alphas) < 0.5]

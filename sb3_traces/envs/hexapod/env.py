@@ -19,7 +19,7 @@ step, uniformly random actions ~2000, triggering neither or both ~0 after the fi
 Choose an exploration temperature relative to these values (or set ``reward_scale``: scaling the
 reward by c is the same as dividing the temperature by c).
 
-**The lateral penalty costs the tripod gait ~16 % of its reward** (74 forward, 12 lateral a
+**The lateral penalty costs the tripod gait ~17 % of its reward** (74 forward, 12 lateral a
 step). In each half-cycle one tripod carries the body alone, and a tripod has two legs on one
 side, so its push drifts the body sideways (``drift`` = 0.15 mm per mm pushed, plus random sway
 and the mouse's count noise). The drift changes sign with the tripod and cancels over a cycle, but
