@@ -53,6 +53,7 @@ from benchmarks.hexapod_rollouts import (
     table_policy,
 )
 from benchmarks.hexapod_rule import per_learner_rule, q_init_for, setting_of, shared_rule, tuning_scores
+from sb3_traces.common.learn_loop import ACTIONS, NON_POLICY, UPDATES
 from sb3_traces.envs.hexapod.constants import LOADED_SERVOS
 from sb3_traces.registry import ALGOS
 from sb3_traces.sweep import make_grid
@@ -126,13 +127,13 @@ def run_learner(name: str, seed: int, settings: dict[str, Any]) -> dict[str, Any
     checkpoints = GreedyCheckpoints(settings["checkpoints"], seed, settings["env"])
     model.learn(total_timesteps=steps, callback=checkpoints)
     curve = per_window(env.counts, steps)
-    stats = model._stats
+    stats = model._stats  # counters since the last log dump: none in these runs
     return {
         "curve": curve.tolist(),
         "online_mean": float(curve.mean()),
         "greedy": checkpoints.values,
-        "non_policy_share": stats["non_policy"] / max(stats["actions"], 1),
-        "updates": int(stats["updates"]),
+        "non_policy_share": float(stats[NON_POLICY] / max(stats[ACTIONS], 1)),
+        "updates": int(stats[UPDATES]),
         "boxes_visited": len(env.boxes),
         "greedy_policy": policy_string(np.argmax(model.q_table, axis=1)),
     }
