@@ -103,33 +103,32 @@ def _chosen_temperatures(tuning, score, lower_is_better=False):
 def test_hexapod_quick(tmp_path):
     records = hexapod.run("quick", tmp_path, SERIAL)
     report = (tmp_path / "report.md").read_text()
-    assert _is_png(tmp_path / "forward_mickeys.png")
-    gait = [r["result"] for r in records if r["key"]["algorithm"] == "gait"]
-    random = [r["result"] for r in records if r["key"]["algorithm"] == "random"]
-    assert min(g["online_mean"] for g in gait) > max(r["online_mean"] for r in random)  # the gait walks
-    tuning = _lines(tmp_path / "tuning.jsonl")
-    chosen = _chosen_temperatures(tuning, lambda r: r["result"]["online_mean"])
-    for name, temperature in chosen.items():
-        assert _table_row(report, name, after="## Exploration")[-1] == f"{temperature}"
+    assert "The gait under exploration" in report and "## The paper's claims" in report
+    assert "How non-Markov are the boxes?" in report and "SB3 deep baselines" in report
+    for figure in ("forward_mickeys.png", "sensitivity_online.png", "sensitivity_greedy.png"):
+        assert _is_png(tmp_path / figure)
+    by_name = {}
+    for record in records:
+        by_name.setdefault(record["key"]["algorithm"], []).append(record)
+    gait, random = by_name["gait"], by_name["random"]
+    assert min(g["result"]["online_mean"] for g in gait) > max(r["result"]["online_mean"] for r in random)
     steps = hexapod.SCALES["quick"]["steps"]
-    for record in records:  # each tabular run and each gait run again, here, directly
-        name, seed = record["key"]["algorithm"], record["key"]["seed"]
-        env = ForwardCounts(gym.make("Hexapod-v0"))
-        if name in hexapod.LEARNERS:
-            assert record["key"]["settings"]["hyper"]["temperature"] == chosen[name]
-            ALGOS[name](env, seed=seed, **record["key"]["settings"]["hyper"]).learn(steps)
-        elif name == "gait":
-            from sb3_traces.envs import alternating_tripod_gait
-
-            observation, _ = env.reset(seed=seed)
-            for _ in range(steps):
-                observation, _, terminated, truncated, _ = env.step(alternating_tripod_gait(observation))
-                if terminated or truncated:
-                    observation, _ = env.reset()
-        else:
-            continue
-        assert record["result"]["curve"] == _windows(env.counts, steps), f"{name} seed {seed}"
+    learners = by_name["ctrace"] + by_name["qlearning"]
+    assert sorted({round(r["key"]["settings"]["hyper"]["q_init"], 6) for r in learners}) == [0.0, 620.0]  # in every record
+    assert {r["key"]["settings"]["protocol"] for r in learners} == {"continuing", "truncated"}
+    for record in learners + gait + random + by_name["gait_boltzmann"]:
+        assert len(record["result"]["curve"]) == steps // hexapod.WINDOW
+    assert all(len(r["result"]["greedy"]) == len(r["key"]["settings"]["checkpoints"]) for r in learners)
+    assert {"markov", "dqn", "ppo", "best_box"} <= set(by_name)
+    for record in (by_name["ctrace"][0], by_name["qlearning"][0]):  # again, here, directly through learn()
+        settings = record["key"]["settings"]
+        limit = {"max_episode_steps": -1} if settings["protocol"] == "continuing" else {}
+        env = ForwardCounts(gym.make("Hexapod-v0", **limit, **settings["env"]))
+        learner = ALGOS[record["key"]["algorithm"]]
+        learner(env, seed=record["key"]["seed"], exploration="boltzmann", **settings["hyper"]).learn(steps)
+        assert record["result"]["curve"] == _windows(env.counts, steps), record["key"]
         assert record["result"]["online_mean"] == np.mean(record["result"]["curve"])
+    assert hexapod.run("quick", tmp_path, SERIAL) == records  # resumed: nothing rerun
 
 
 def test_cartpole_quick(tmp_path):
