@@ -16,6 +16,7 @@ import sb3_traces.hardware  # noqa: F401
 from sb3_traces.ahc import AHC
 from sb3_traces.boxes import BOXES
 from sb3_traces.ctrace import CTrace
+from sb3_traces.ctrace_dqn import CTraceDQN, PTraceDQN
 from sb3_traces.policies import ActorCriticTablePolicy, BoxesTablePolicy, TabularQPolicy
 from sb3_traces.ptrace import PTrace
 from sb3_traces.q_lambda import QLambda
@@ -31,7 +32,9 @@ __all__ = [
     "ActorCriticTablePolicy",
     "BoxesTablePolicy",
     "CTrace",
+    "CTraceDQN",
     "PTrace",
+    "PTraceDQN",
     "QLambda",
     "QLearning",
     "QTrace",

@@ -8,6 +8,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from sb3_traces.ahc import AHC
 from sb3_traces.boxes import BOXES
 from sb3_traces.ctrace import CTrace
+from sb3_traces.ctrace_dqn import CTraceDQN, PTraceDQN
 from sb3_traces.ptrace import PTrace
 from sb3_traces.q_lambda import QLambda
 from sb3_traces.qlearning import QLearning
@@ -26,10 +27,13 @@ TABULAR_ALGOS: dict[str, type[BaseAlgorithm]] = {
     "q_lambda": QLambda,
 }
 
+#: this package's learners with SB3's DQN Q-network (C-Trace's and P-Trace's returns as targets)
+DEEP_TRACE_ALGOS: dict[str, type[BaseAlgorithm]] = {"ctrace_dqn": CTraceDQN, "ptrace_dqn": PTraceDQN}
+
 #: SB3's deep-RL algorithms
 SB3_ALGOS: dict[str, type[BaseAlgorithm]] = {"a2c": A2C, "ddpg": DDPG, "dqn": DQN, "ppo": PPO, "sac": SAC, "td3": TD3}
 
-ALGOS: dict[str, type[BaseAlgorithm]] = {**TABULAR_ALGOS, **SB3_ALGOS}
+ALGOS: dict[str, type[BaseAlgorithm]] = {**TABULAR_ALGOS, **DEEP_TRACE_ALGOS, **SB3_ALGOS}
 
 
 def get_algorithm(name: str) -> type[BaseAlgorithm]:

@@ -34,6 +34,7 @@ from sb3_traces.common.learn_loop import (
 )
 from sb3_traces.common.lean_vec_env import LeanVecEnv, is_own_env
 from sb3_traces.common.observation import check_action_space
+from sb3_traces.common.saved_by import check_saved_by
 from sb3_traces.common.traces import TERMINATED, TRUNCATED, allocate_traces
 from sb3_traces.common.validation import (
     check_epsilon,
@@ -220,33 +221,7 @@ class TabularAlgorithm(BaseAlgorithm):
         (the ``algorithm_name`` string, which is never pickled), so a file from another algorithm, or
         not from this package, is refused without unpickling any of it.
         """
-        import json
-        import pathlib
-        import zipfile
-
-        file = path
-        if isinstance(path, (str, pathlib.Path)):  # SB3's open_path: the path as given, else with .zip
-            file = pathlib.Path(path)
-            if not file.exists() and pathlib.Path(f"{file}.zip").exists():
-                file = pathlib.Path(f"{file}.zip")
-        try:
-            with zipfile.ZipFile(file) as archive:
-                data = json.loads(archive.read("data")) if "data" in archive.namelist() else {}
-        except zipfile.BadZipFile as error:
-            raise ValueError(f"{path} is not a saved model (not a zip archive)") from error
-        except (json.JSONDecodeError, UnicodeDecodeError) as error:
-            raise ValueError(f"{path} is not a saved model: its data entry is not JSON ({error})") from error
-        finally:
-            if hasattr(path, "seek"):
-                path.seek(0)
-        data = data if isinstance(data, dict) else {}
-        saved_by = data.get("algorithm_name") if isinstance(data.get("algorithm_name"), str) else None
-        if saved_by != cls.__name__:
-            policy = data.get("policy_class")  # only the JSON summary SB3 writes beside the pickle
-            policy = policy.get("__module__", "?") if isinstance(policy, dict) else policy
-            origin = saved_by or f"a model that is not from sb3_traces (policy from {policy})"
-            hint = f"load it with {saved_by}.load(...)" if saved_by else "load it with the class that saved it"
-            raise ValueError(f"{path} was saved by {origin}, not by {cls.__name__}: {hint}.")
+        check_saved_by(cls, path)
         if isinstance(env, str):  # an env id, as the constructor takes (SB3's load needs an Env)
             env = gym.make(env)
         return super().load(path, env=env, device="cpu", **kwargs)
