@@ -110,12 +110,15 @@ class CTraceDQN(DQN):
             max_grad_norm=max_grad_norm, stats_window_size=stats_window_size, tensorboard_log=tensorboard_log,
             policy_kwargs=policy_kwargs, verbose=verbose, seed=seed, device=device, _init_setup_model=False,
         )
-        if isinstance(self.observation_space, spaces.Dict):
-            raise ValueError(f"{name} does not support Dict observations (no segment buffer for them): flatten them first")
         if _init_setup_model:
             self._setup_model()
 
     def _setup_model(self) -> None:
+        if isinstance(self.observation_space, spaces.Dict):
+            raise ValueError(
+                f"{type(self).__name__} does not support Dict observations (no segment buffer for them): flatten them "
+                "first, e.g. with gymnasium.wrappers.FlattenObservation"
+            )
         if self.replay_buffer_class is None:
             self.replay_buffer_class = SegmentReplayBuffer
         self.replay_buffer_kwargs = {**self.replay_buffer_kwargs, "gamma": self.gamma, "horizon": self.horizon}
@@ -143,6 +146,13 @@ class CTraceDQN(DQN):
         self.policy.set_training_mode(True)
         return actions
 
+    def regression_targets(self, samples: SegmentSamples) -> th.Tensor:
+        """``R + (1 - terminated) gamma^n max_b Q_target(s_{t+n}, b)`` of each sample (eqs. 10-11)."""
+        with th.no_grad():
+            next_q_values, _ = self.q_net_target(samples.next_observations).max(dim=1)
+            next_q_values = next_q_values.reshape(-1, 1)
+            return samples.rewards + (1 - samples.dones) * samples.discounts * next_q_values
+
     def _loss_weights(self, samples: SegmentSamples) -> th.Tensor | None:
         """Per-sample weights of the loss; None: every sample counts."""
         return None
@@ -155,10 +165,7 @@ class CTraceDQN(DQN):
         losses, lengths, used = [], [], []
         for _ in range(gradient_steps):
             samples = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env, greedy=greedy)
-            with th.no_grad():
-                next_q_values, _ = self.q_net_target(samples.next_observations).max(dim=1)
-                next_q_values = next_q_values.reshape(-1, 1)
-                target_q_values = samples.rewards + (1 - samples.dones) * samples.discounts * next_q_values
+            target_q_values = self.regression_targets(samples)
             current_q_values = th.gather(self.q_net(samples.observations), dim=1, index=samples.actions.long())
             weights = self._loss_weights(samples)
             lengths.append(samples.lengths.float().mean().item())
