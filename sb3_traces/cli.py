@@ -205,7 +205,7 @@ def load_model(path: str, algo: str | None) -> Any:
     """Load a saved model; the algorithm is read from the file for ours, else given by ``algo``."""
     from stable_baselines3.common.save_util import load_from_zip_file
 
-    from sb3_traces.registry import TABULAR_ALGOS
+    from sb3_traces.registry import DEEP_TRACE_ALGOS, TABULAR_ALGOS
 
     file = Path(path)
     if not file.is_file() and Path(_zip(path)).is_file():
@@ -217,12 +217,12 @@ def load_model(path: str, algo: str | None) -> Any:
     else:
         data, _, _ = load_from_zip_file(file, load_data=True)
         saved_by = (data or {}).get("algorithm_name")
-        by_class_name = {cls.__name__: cls for cls in TABULAR_ALGOS.values()}
+        by_class_name = {cls.__name__: cls for cls in (*TABULAR_ALGOS.values(), *DEEP_TRACE_ALGOS.values())}
         if saved_by not in by_class_name:
             from sb3_traces.registry import ALGOS
 
             raise UserError(
-                f"{file} was not saved by one of sb3_traces' tabular learners, so its algorithm is not "
+                f"{file} was not saved by one of sb3_traces' learners, so its algorithm is not "
                 f"recorded in it: pass --algo (one of {', '.join(sorted(ALGOS))})"
             )
         algorithm = by_class_name[saved_by]
@@ -448,7 +448,7 @@ def build_parser() -> argparse.ArgumentParser:
     env_options.add_argument("--discretize-high", type=float, nargs="+", default=None, metavar="HIGH", help="upper bin edges (needed where the Box is unbounded)")
 
     p = commands.add_parser("train", help=DESCRIPTIONS["train"], description=DESCRIPTIONS["train"], parents=[env_options])
-    p.add_argument("algo", metavar="ALGO", help="algorithm name: ctrace, ptrace, qtrace, qlearning, sarsa_lambda, q_lambda, ahc, boxes, or SB3's a2c, dqn, ppo, ...")
+    p.add_argument("algo", metavar="ALGO", help="algorithm name: ctrace, ptrace, qtrace, qlearning, sarsa_lambda, q_lambda, ahc, boxes, ctrace_dqn, ptrace_dqn, or SB3's a2c, dqn, ppo, ...")
     p.add_argument("env", metavar="ENV", help="gymnasium env id, e.g. Hexapod-v0, NonMarkov-v0, NoisyCartPoleBoxes-v0")
     p.add_argument("-n", "--timesteps", type=int, default=20_000, help="environment steps to train (default 20000)")
     p.add_argument("--seed", type=int, default=None, help="seed of the env and the learner (default: random)")

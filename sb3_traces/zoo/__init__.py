@@ -9,7 +9,9 @@
 :func:`register_with_zoo` adds every tabular learner of ``sb3_traces.registry.TABULAR_ALGOS``
 (``qlearning``, ``ptrace``, ``qtrace``, ``ctrace``, ``sarsa_lambda``, ``q_lambda``, ``ahc``,
 ``boxes``) to rl-zoo3's ``ALGOS`` and their optuna samplers (:mod:`sb3_traces.zoo.samplers`) to its
-``HYPERPARAMS_SAMPLER``/``HYPERPARAMS_CONVERTER``; :func:`main` then runs rl-zoo3's own ``train``
+``HYPERPARAMS_SAMPLER``/``HYPERPARAMS_CONVERTER``, and the deep trace learners ``ctrace_dqn`` and
+``ptrace_dqn`` with DQN's sampler (they take every DQN hyper-parameter; their ``normalize``,
+``frame_stack`` and replay buffer work as DQN's); :func:`main` then runs rl-zoo3's own ``train``
 or ``enjoy`` with every rl-zoo3 option. For our algorithms it supplies two defaults rl-zoo3 cannot
 know: ``--conf-file sb3_traces.zoo.hyperparams.<algo>`` (hand-tuned settings per env, see
 :mod:`sb3_traces.zoo.hyperparams`) and, for ``enjoy``, ``--folder logs`` (where ``train`` saved,
@@ -34,7 +36,10 @@ import sys
 from types import ModuleType
 from typing import Callable, Sequence
 
-from sb3_traces.registry import TABULAR_ALGOS
+from sb3_traces.registry import DEEP_TRACE_ALGOS, TABULAR_ALGOS
+
+#: our algorithms rl-zoo3 learns to know (the deep ones search DQN's optuna space)
+OUR_ALGOS = {**TABULAR_ALGOS, **DEEP_TRACE_ALGOS}
 
 #: rl-zoo3 scripts this wrapper runs
 COMMANDS = ("train", "enjoy")
@@ -42,10 +47,12 @@ COMMANDS = ("train", "enjoy")
 USAGE = """usage: python -m sb3_traces.zoo {train,enjoy} [rl-zoo3 options]
 
 Runs rl-zoo3's own train/enjoy with sb3_traces' tabular algorithms (ctrace, ptrace, qtrace,
-qlearning, sarsa_lambda, q_lambda, ahc, boxes) added beside rl-zoo3's. Examples:
+qlearning, sarsa_lambda, q_lambda, ahc, boxes) and deep ones (ctrace_dqn, ptrace_dqn) added
+beside rl-zoo3's. Examples:
   python -m sb3_traces.zoo train --algo ctrace --env Hexapod-v0 -n 20000
   python -m sb3_traces.zoo train --algo ctrace --env NonMarkov-v0 -n 5000 -optimize --n-trials 10
   python -m sb3_traces.zoo enjoy --algo ctrace --env Hexapod-v0 --no-render -n 1000
+  python -m sb3_traces.zoo train --algo ctrace_dqn --env CartPole-v1
 `python -m sb3_traces.zoo train --help` lists every rl-zoo3 option."""
 
 
@@ -64,10 +71,13 @@ def register_with_zoo() -> ModuleType:
         ) from error
     from sb3_traces.zoo.samplers import SAMPLERS, convert_tabular_params
 
-    rl_zoo3.utils.ALGOS.update(TABULAR_ALGOS)
+    rl_zoo3.utils.ALGOS.update(OUR_ALGOS)
     for name, sampler in SAMPLERS.items():
         zoo_hyperparams.HYPERPARAMS_SAMPLER[name] = sampler
         zoo_hyperparams.HYPERPARAMS_CONVERTER[name] = convert_tabular_params
+    for name in DEEP_TRACE_ALGOS:
+        zoo_hyperparams.HYPERPARAMS_SAMPLER[name] = zoo_hyperparams.HYPERPARAMS_SAMPLER["dqn"]
+        zoo_hyperparams.HYPERPARAMS_CONVERTER[name] = zoo_hyperparams.HYPERPARAMS_CONVERTER["dqn"]
     return rl_zoo3
 
 
@@ -85,11 +95,11 @@ def _option_value(args: Sequence[str], *names: str) -> str | None:
 
 def with_our_defaults(command: str, args: Sequence[str]) -> list[str]:
     """``args`` plus the defaults rl-zoo3 lacks for our algorithms (see the module docstring)."""
-    from sb3_traces.zoo.hyperparams import ALGORITHM_DEFAULTS, module_name
+    from sb3_traces.zoo.hyperparams import ALGORITHM_DEFAULTS, DEEP_MODULES, module_name
 
     args = list(args)
     algo = _option_value(args, "--algo")
-    if algo not in TABULAR_ALGOS or algo not in ALGORITHM_DEFAULTS:
+    if algo not in OUR_ALGOS or algo not in (*ALGORITHM_DEFAULTS, *DEEP_MODULES):
         return args
     if command == "train" and _option_value(args, "-conf", "--conf-file") is None:
         args += ["--conf-file", module_name(algo)]

@@ -2,7 +2,8 @@
 
 rl-zoo3 reads ``hyperparams`` (env id -> keywords) from a module given as ``--conf-file``; there is
 one module per algorithm (``sb3_traces.zoo.hyperparams.ctrace``, ``.qlearning``, ``.boxes``, ...),
-each built here from three small tables so nothing is written twice:
+the tabular learners' built here from three small tables so nothing is written twice (the deep
+trace learners ``ctrace_dqn`` and ``ptrace_dqn`` carry DQN's settings in their own modules):
 
 - ``ALGORITHM_DEFAULTS``: each algorithm's policy and its own constants (the paper's beta = 0.5;
   pole.c's for AHC and BOXES);
@@ -98,10 +99,15 @@ class FreshCopies(dict):
         return self[key] if key in self else default
 
 
-def _check_algorithm(algo: str) -> None:
-    if algo not in ALGORITHM_DEFAULTS:
+#: the deep trace learners, whose modules hold their own tables (DQN's settings; see ``ctrace_dqn``)
+DEEP_MODULES = ("ctrace_dqn", "ptrace_dqn")
+
+
+def _check_algorithm(algo: str, deep_too: bool = False) -> None:
+    known = [*ALGORITHM_DEFAULTS, *(DEEP_MODULES if deep_too else ())]
+    if algo not in known:
         raise ValueError(
-            f"no shipped rl-zoo3 hyper-parameters for {algo!r}; known: {', '.join(sorted(ALGORITHM_DEFAULTS))} "
+            f"no shipped rl-zoo3 hyper-parameters for {algo!r}; known: {', '.join(sorted(known))} "
             "(for another algorithm pass your own --conf-file)"
         )
 
@@ -125,5 +131,5 @@ def for_algorithm(algo: str) -> FreshCopies:
 
 def module_name(algo: str) -> str:
     """The ``--conf-file`` value for ``algo``, e.g. ``"sb3_traces.zoo.hyperparams.ctrace"``."""
-    _check_algorithm(algo)
+    _check_algorithm(algo, deep_too=True)
     return f"{__name__}.{algo}"

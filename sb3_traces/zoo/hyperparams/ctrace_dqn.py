@@ -1,0 +1,63 @@
+"""rl-zoo3 hyper-parameters of ``ctrace_dqn`` (``--conf-file sb3_traces.zoo.hyperparams.ctrace_dqn``).
+
+The network, optimiser, buffer, exploration and update schedule are DQN's, so that the regression
+target is the only difference from DQN:
+
+- ``CartPole-v1`` and ``NoisyCartPole-v0``: rl-zoo3's tuned DQN settings for CartPole-v1
+  (``RL_ZOO_DQN_CARTPOLE``, from its ``hyperparams/dqn.yml``), not re-tuned for C-Trace; the noisy
+  pole-and-cart has the same observation and, with ``reward_mode="survival"``, the same reward
+  (pass ``--env-kwargs reward_mode:"'survival'" max_episode_steps:500`` for CartPole-v1's episodes);
+- ``NonMarkov-v0``, ``HexapodContinuous-v0``: the same settings, with the run lengths of this
+  package's benchmarks (10,000 trials; 20,000 steps);
+- anything else (``default``): SB3's DQN defaults, 100,000 steps.
+
+The domain callbacks put each run's learning curve on TensorBoard in the domain's own terms
+(:mod:`sb3_traces.callbacks`). ``benchmarks/deep_ctrace.py`` measures these settings against DQN.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from sb3_traces.envs.registration import NAMESPACE
+from sb3_traces.zoo.hyperparams import FreshCopies
+
+_CALLBACKS = "sb3_traces.callbacks"
+
+#: rl-zoo3's DQN hyper-parameters for CartPole-v1 (rl-zoo3 2.x ``hyperparams/dqn.yml``; "Almost Tuned")
+RL_ZOO_DQN_CARTPOLE: dict[str, Any] = {
+    "learning_rate": 2.3e-3,
+    "batch_size": 64,
+    "buffer_size": 100_000,
+    "learning_starts": 1_000,
+    "gamma": 0.99,
+    "target_update_interval": 10,
+    "train_freq": 256,
+    "gradient_steps": 128,
+    "exploration_fraction": 0.16,
+    "exploration_final_eps": 0.04,
+    "policy_kwargs": {"net_arch": [256, 256]},
+}
+
+#: env id -> rl-zoo3 entry (run length, hyper-parameters, callbacks)
+ENTRIES: dict[str, dict[str, Any]] = {
+    "CartPole-v1": {"n_timesteps": 50_000, **RL_ZOO_DQN_CARTPOLE, "callback": [f"{_CALLBACKS}.TrialLengthCallback"]},
+    "NoisyCartPole-v0": {"n_timesteps": 50_000, **RL_ZOO_DQN_CARTPOLE, "callback": [f"{_CALLBACKS}.TrialLengthCallback"]},
+    "NonMarkov-v0": {"n_timesteps": 20_000, **RL_ZOO_DQN_CARTPOLE, "callback": [f"{_CALLBACKS}.PayoffPerTrialCallback"]},
+    "HexapodContinuous-v0": {"n_timesteps": 20_000, **RL_ZOO_DQN_CARTPOLE, "callback": [f"{_CALLBACKS}.MickeysCallback"]},
+    "default": {"n_timesteps": 100_000},
+}
+
+
+def table(entries: dict[str, dict[str, Any]]) -> FreshCopies:
+    """rl-zoo3's ``hyperparams`` from ``entries``: each of this package's env ids bare and namespaced,
+    ``MlpPolicy`` unless an entry names another policy."""
+    hyperparams = FreshCopies()
+    for env_id, entry in entries.items():
+        hyperparams[env_id] = {"policy": "MlpPolicy", **entry}
+        if env_id not in ("default", "CartPole-v1"):
+            hyperparams[f"{NAMESPACE}/{env_id}"] = hyperparams[env_id]
+    return hyperparams
+
+
+hyperparams = table(ENTRIES)

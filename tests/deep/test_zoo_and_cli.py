@@ -1,0 +1,93 @@
+"""The deep trace learners through rl-zoo3 (shipped settings, DQN's optuna space) and the CLI.
+
+rl-zoo3 runs in a subprocess: importing it patches gymnasium's TimeLimit for the whole process."""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import subprocess
+import sys
+import textwrap
+
+import gymnasium as gym
+import pytest
+
+from sb3_traces import CTraceDQN, PTraceDQN
+from sb3_traces.cli import main as cli_main
+from sb3_traces.registry import DEEP_TRACE_ALGOS
+from sb3_traces.zoo import with_our_defaults
+from sb3_traces.zoo.hyperparams import module_name
+from sb3_traces.zoo.hyperparams.ctrace_dqn import RL_ZOO_DQN_CARTPOLE
+
+needs_zoo = pytest.mark.skipif(importlib.util.find_spec("rl_zoo3") is None, reason="rl-zoo3 is not installed")
+
+
+def _zoo(code: str, cwd) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], cwd=cwd, capture_output=True, text=True, timeout=300)
+
+
+@needs_zoo
+def test_zoo_trains_with_the_shipped_settings_and_enjoy_loads_the_model(tmp_path):
+    result = _zoo(
+        """
+        from sb3_traces.zoo import main
+        assert main(["train", "--algo", "ctrace_dqn", "--env", "CartPole-v1", "-n", "600", "--seed", "0",
+                     "--eval-freq", "-1", "--verbose", "0", "-params", "gradient_steps:4", "learning_starts:100"]) == 0
+        assert main(["enjoy", "--algo", "ctrace_dqn", "--env", "CartPole-v1", "--no-render", "-n", "200"]) == 0
+        """,
+        tmp_path,
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "Loading hyperparameters from: sb3_traces.zoo.hyperparams.ctrace_dqn" in result.stdout
+    model = CTraceDQN.load(tmp_path / "logs" / "ctrace_dqn" / "CartPole-v1_1" / "CartPole-v1.zip")
+    assert model.num_timesteps == 768  # three rollouts of train_freq = 256 steps
+    assert (model.lr_schedule(1.0), model.train_freq.frequency, model.target_update_interval) == (2.3e-3, 256, 10)
+    assert model.policy.net_arch == [256, 256]
+
+
+@needs_zoo
+def test_one_short_optimize_trial_searches_dqns_space(tmp_path):
+    result = _zoo(
+        """
+        from sb3_traces.zoo import main
+        assert main(["train", "--algo", "ctrace_dqn", "--env", "CartPole-v1", "-n", "300", "-optimize",
+                     "--n-trials", "1", "--n-evaluations", "1", "--eval-episodes", "2", "--no-optim-plots",
+                     "--seed", "0", "--verbose", "0"]) == 0
+        """,
+        tmp_path,
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    reports = list((tmp_path / "logs" / "ctrace_dqn").glob("report_CartPole-v1_1-trials-300-*.csv"))
+    assert len(reports) == 1 and "params_target_update_interval" in reports[0].read_text().splitlines()[0]
+
+
+@pytest.mark.parametrize("algo", sorted(DEEP_TRACE_ALGOS))
+def test_every_shipped_entry_builds_its_model(algo):
+    module = importlib.import_module(module_name(algo))
+    for env_id, entry in module.hyperparams.items():
+        if env_id == "default" or "/" in env_id:
+            continue
+        entry.pop("n_timesteps"), entry.pop("callback")
+        model = DEEP_TRACE_ALGOS[algo](env=gym.make(env_id), seed=0, device="cpu", **entry)
+        assert model.batch_size == RL_ZOO_DQN_CARTPOLE["batch_size"]
+    assert "HexapodContinuous-v0" not in module.hyperparams or algo == "ctrace_dqn"
+
+
+def test_zoo_gets_our_conf_file():
+    assert with_our_defaults("train", ["--algo", "ctrace_dqn"])[-2:] == ["--conf-file", "sb3_traces.zoo.hyperparams.ctrace_dqn"]
+
+
+def test_cli_trains_saves_and_enjoys_without_naming_the_algorithm(tmp_path, capsys):
+    path = str(tmp_path / "model")
+    assert cli_main(["train", "ctrace_dqn", "CartPole-v1", "--timesteps", "400", "--seed", "0", "--save", path,
+                     "--hyperparams", "learning_starts=100", "horizon=8", "--verbose", "0"]) == 0
+    assert CTraceDQN.load(path).horizon == 8
+    assert cli_main(["enjoy", path + ".zip", "CartPole-v1", "--episodes", "1"]) == 0
+    assert "episode 1: return" in capsys.readouterr().out
+
+
+def test_cli_names_the_fix_for_a_bad_hyperparameter(capsys):
+    assert cli_main(["train", "ptrace_dqn", "CartPole-v1", "--hyperparams", "horizon=5"]) == 2
+    assert "use horizon=None" in capsys.readouterr().err
+    assert PTraceDQN is DEEP_TRACE_ALGOS["ptrace_dqn"]
