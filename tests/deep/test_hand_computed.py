@@ -131,3 +131,19 @@ def test_judged_rule_matches_hand_flags():
     lengths = buffer.judged_segment_lengths(starts, envs, lambda obs: th.zeros(len(obs), dtype=th.long))
     # actions 0,1,0,1 | 0,1,0 | 1: a segment ends before every action 1 and at episode ends
     assert lengths.tolist() == [1, 2, 1, 1, 1, 2, 1, 1]
+
+
+def test_rewards_are_normalised_step_by_step_under_vec_normalize():
+    """With VecNormalize, each reward is scaled before the sum (as DQN's 1-step target scales its one)."""
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    env = VecNormalize(make_vec_env("CartPole-v1", n_envs=1), norm_obs=False)
+    env.ret_rms.var[...] = 4.0 - env.epsilon  # rewards divided by 2
+    buffer = SegmentReplayBuffer(4, spaces.Box(-1, 1, (1,)), spaces.Discrete(2), gamma=GAMMA, device="cpu")
+    for reward in (2.0, 6.0):
+        buffer.add(np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), np.array([reward]), np.zeros(1), [{}])
+        buffer.mark_newest_policy_actions(np.array([True]))
+    starts, envs = np.array([0]), np.array([0])
+    samples = buffer.segment_samples(starts, envs, buffer.segment_lengths(starts, envs), env)
+    np.testing.assert_allclose(samples.rewards.numpy().ravel(), [1.0 + GAMMA * 3.0], rtol=1e-6)
