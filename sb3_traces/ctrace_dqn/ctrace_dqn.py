@@ -182,7 +182,7 @@ class CTraceDQN(DQN):
             loss.backward()
             th.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
             self.policy.optimizer.step()
-        self._n_updates += gradient_steps
+        self._n_updates += len(losses)  # PTraceDQN skips a batch without a single pure return
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         if losses:
             self.logger.record("train/loss", np.mean(losses))
