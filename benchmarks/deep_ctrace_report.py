@@ -58,14 +58,16 @@ def measure_table(groups: dict[tuple, list[dict[str, Any]]], domain: str, digits
         row += [name, len(results), ci_text([r["greedy_mean"] for r in results], digits),
                 ci_text([r["online_mean"] for r in results], digits)]
         if domain in (CARTPOLE, NOISY_CARTPOLE):
-            row.append(f"{sum(r['greedy_solved'] for r in results)}/{20 * len(results)}")
+            row.append(ci_text([r["online_last_10pct"] for r in results], digits))
+            row.append(f"{sum(r['greedy_solved'] for r in results)}/{len(results[0]['greedy_returns']) * len(results)}")
         if domain == NONMARKOV:
             row.append(f"{sum(r['greedy_mean'] == 1.0 for r in results)}/{len(results)}")
         row += [f"{np.mean([r['segment_length'] for r in results]):.1f}" if "segment_length" in results[0] else "-",
                 f"{np.mean([r['cpu_s'] for r in results]):.0f}"]
         rows.append(row)
     header = ([] if next(iter(groups))[0] is None else ["noise model", "level"]) + ["learner", "seeds", greedy_name, online_name]
-    header += {CARTPOLE: ["greedy episodes at 500"], NOISY_CARTPOLE: ["greedy episodes at 500"],
+    cartpole_columns = ["on-line, last 10 % of episodes", "greedy episodes at 500"]
+    header += {CARTPOLE: cartpole_columns, NOISY_CARTPOLE: cartpole_columns,
                NONMARKOV: ["runs ending optimal"]}.get(domain, [])
     header += ["mean segment at the end (steps)", "CPU s per run"]
     return markdown_table(header, rows)
