@@ -38,7 +38,8 @@ from stable_baselines3.common.monitor import Monitor
 
 from benchmarks.deep_baselines import deep_hyperparameters
 from benchmarks.experiment_cli import SweepOptions, experiment_main
-from benchmarks.hexapod import EVAL_STEPS, ForwardMickeys, per_window, roll_out
+from benchmarks.hexapod import EVAL_STEPS
+from benchmarks.hexapod_rollouts import ForwardMickeys, per_window
 from benchmarks.nonmarkov import BLOCK, TRIAL_STEPS, greedy_policy
 from benchmarks.nonmarkov_reference import deterministic, memoryless_payoff
 from sb3_traces.registry import ALGOS
@@ -186,8 +187,12 @@ def hexapod_measures(model: Any, env: Monitor, key: dict[str, Any]) -> dict[str,
     """Forward mickeys per 100 steps on-line (learning included) and greedily for 1,000 steps after."""
     steps, seed = key["settings"]["steps"], key["seed"]
     curve = per_window(env.env.counts, steps)
-    evaluation = ForwardMickeys(gym.make(HEXAPOD))
-    roll_out(evaluation, lambda obs: int(np.asarray(model.predict(obs, deterministic=True)[0]).item()), EVAL_STEPS, 10_000 + seed)
+    evaluation = ForwardMickeys(gym.make(HEXAPOD))  # as benchmarks/hexapod.py evaluates its SB3 baselines
+    observation, _ = evaluation.reset(seed=10_000 + seed)
+    for _ in range(EVAL_STEPS):
+        observation, _, terminated, truncated, _ = evaluation.step(int(model.predict(observation, deterministic=True)[0]))
+        if terminated or truncated:
+            observation, _ = evaluation.reset()
     return {
         "online_mean": float(curve.mean()),
         "curve": [round(float(c), 1) for c in curve.reshape(-1, 10).mean(axis=1)],  # per 1,000 steps
