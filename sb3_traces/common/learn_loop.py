@@ -33,8 +33,10 @@ learner_uses_traces = False  # bound per algorithm: the class's ``uses_traces``
 
 #: what :func:`step_batch` returns instead of an update count when the step's data is invalid
 INVALID_STEP = -1
-#: entries of ``LearnLoop.stats``: counters since the last log dump
-NON_POLICY, ACTIONS, UPDATES, ACTIVE_SUM = range(4)
+#: entries of ``LearnLoop.stats``: counters since the last log dump (the first LOG_COUNTERS), then
+#: the same three counts since the exploration monitor's window began (``exploration_monitor.py``)
+NON_POLICY, ACTIONS, UPDATES, ACTIVE_SUM, WINDOW_NON_POLICY, WINDOW_ACTIONS, WINDOW_UPDATES = range(7)
+LOG_COUNTERS, N_COUNTERS = 4, 7
 
 
 @structref.register
@@ -50,7 +52,8 @@ class LearnLoop(structref.StructRefProxy):
     :param learner_state: the algorithm's learner state
     :param rng: the learner's generator (driven in place, as numpy would)
     :param states: the current table rows, one per env (copied)
-    :param stats: the log counters (float64[4]: non-policy actions, actions, updates, active pairs)
+    :param stats: the counters (float64[N_COUNTERS]: non-policy actions, actions, updates, active pairs
+        since the last log dump; non-policy actions, actions, updates since the monitor's window began)
     :param n_states: rows of the table (the range check of the next states)
     :param mode: the exploration mode
     :param gamma: the discount factor
@@ -144,6 +147,9 @@ def step_batch(loop, rewards, outcomes, next_states, new_states, beta):
     stats[ACTIONS] += states.shape[0]
     stats[UPDATES] += updates
     stats[ACTIVE_SUM] += active
+    stats[WINDOW_NON_POLICY] += non_policy
+    stats[WINDOW_ACTIONS] += states.shape[0]
+    stats[WINDOW_UPDATES] += updates
     return updates
 
 

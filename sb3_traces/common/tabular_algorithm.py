@@ -9,6 +9,7 @@ and keeps every SB3 behaviour: callbacks (``on_step`` may stop training), the ep
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from typing import Any, Callable, ClassVar, TypeVar
@@ -28,8 +29,11 @@ from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.patch_gym import _patch_env
 
 from sb3_traces.common.action_selection import EXPLORATION_MODES, q_table_act
+from sb3_traces.common import exploration as scale_free
+from sb3_traces.common.discount import declared_discount
+from sb3_traces.common.exploration_monitor import ExplorationMonitor
 from sb3_traces.common.learn_loop import (
-    ACTIONS, ACTIVE_SUM, INVALID_STEP, NON_POLICY, UPDATES, LearnLoop,
+    ACTIONS, ACTIVE_SUM, INVALID_STEP, LOG_COUNTERS, N_COUNTERS, NON_POLICY, UPDATES, LearnLoop,
     compiled_act_batch, compiled_step_batch,
 )
 from sb3_traces.common.lean_vec_env import LeanVecEnv, is_own_env
@@ -39,9 +43,8 @@ from sb3_traces.common.validation import (
     check_epsilon,
     check_gamma,
     check_learning_rate,
-    check_q_init,
+    check_relative_temperature,
     check_rewards,
-    check_temperature,
     check_total_timesteps,
 )
 from sb3_traces.policies.q_table import TabularQPolicy
@@ -71,11 +74,18 @@ class TabularAlgorithm(BaseAlgorithm):
     :param env: the environment (an id such as ``"Hexapod-v0"``, an Env or a VecEnv); comes first
     :param policy: the policy class or alias; the tabular Q-table by default
     :param learning_rate: beta in (0, 1], a float or a schedule of the remaining progress
-    :param gamma: discount factor in [0, 1)
-    :param temperature: Boltzmann temperature T > 0 (a float or a schedule)
+    :param gamma: discount factor in [0, 1); None (default): the one the env declares for its task
+        (``metadata["discount"]``: 0.9 on the hexapod), else 0.99 (``sb3_traces/common/discount.py``)
+    :param temperature: Boltzmann temperature: ``"auto"`` (default: ``relative_temperature`` times
+        the table's mean action gap, so it follows the reward's scale; see
+        ``sb3_traces/common/exploration.py``), or T > 0 in reward units (a float or a schedule; the
+        paper's T)
     :param exploration: ``"boltzmann"`` (default, as in the paper) or ``"epsilon_greedy"``
     :param epsilon: exploration probability for ``"epsilon_greedy"`` (a float or a schedule)
-    :param q_init: initial value of every table entry
+    :param q_init: initial value of the table: ``"optimistic"`` (default: every entry never updated
+        holds ``max(0, r_max) / (1 - gamma)``, ``r_max`` the largest reward seen so far), or a number
+    :param relative_temperature: with ``temperature="auto"``, T as a fraction of the mean action gap
+        (None: the algorithm's own default, ``default_relative_temperature``)
     :param log_interval: default number of episodes between two log dumps (``learn`` can override)
     :param policy_kwargs: extra keyword arguments of the policy
     :param stats_window_size: episodes averaged for ``rollout/ep_rew_mean`` and ``ep_len_mean``
@@ -96,17 +106,21 @@ class TabularAlgorithm(BaseAlgorithm):
     act_function: ClassVar[Callable] = q_table_act
     #: whether the learner state is a P-Trace trace set (``common/traces.py``)
     uses_traces: ClassVar[bool] = True
+    #: ``relative_temperature`` when none is given (``sb3_traces/common/exploration.py``: chosen per
+    #: algorithm by one rule over the shipped tasks)
+    default_relative_temperature: ClassVar[float] = scale_free.RELATIVE_TEMPERATURE
 
     def __init__(
         self,
         env: GymEnv | str | None = None,
         policy: str | type[BasePolicy] = "TabularQPolicy",
         learning_rate: float | Schedule = 0.5,
-        gamma: float = 0.99,
-        temperature: float | Schedule = 1.0,
+        gamma: float | None = None,
+        temperature: float | Schedule | str = scale_free.AUTO,
         exploration: str = "boltzmann",
         epsilon: float | Schedule = 0.1,
-        q_init: float = 0.0,
+        q_init: float | str = scale_free.OPTIMISTIC,
+        relative_temperature: float | None = None,
         log_interval: int = 100,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -120,12 +134,16 @@ class TabularAlgorithm(BaseAlgorithm):
         env, policy = _environment_first(env, policy, self.policy_aliases)
         name = type(self).__name__
         check_learning_rate(learning_rate, name)
-        check_gamma(gamma, name)
+        if gamma is not None:
+            check_gamma(gamma, name)
         if exploration not in EXPLORATION_MODES or exploration == "greedy":
             raise ValueError(f"{name}: exploration must be 'boltzmann' or 'epsilon_greedy', got {exploration!r}")
-        check_temperature(temperature, name)
+        scale_free.check_temperature_setting(temperature, name)
         check_epsilon(epsilon, name)
-        q_init = check_q_init(q_init, name)
+        q_init = scale_free.resolve_q_init(q_init, name)
+        if relative_temperature is None:
+            relative_temperature = self.default_relative_temperature
+        check_relative_temperature(relative_temperature, name)
         if env is not None and not isinstance(env, str) and hasattr(env, "action_space"):
             check_action_space(env.action_space, name)
         super().__init__(
@@ -141,11 +159,13 @@ class TabularAlgorithm(BaseAlgorithm):
             monitor_wrapper=monitor_wrapper,
             seed=seed,
         )
-        self.gamma = float(gamma)
+        self.gamma = declared_discount(self.env) if gamma is None else float(gamma)
         self.temperature = temperature
         self.exploration = exploration
         self.epsilon = epsilon
-        self.q_init = float(q_init)
+        self.q_init = q_init
+        self.relative_temperature = float(relative_temperature)
+        self._reward_max = 0.0  # the largest reward seen (saved with the model): the optimistic bound's r_max
         self.log_interval = int(log_interval)
         self.algorithm_name = name
         if _init_setup_model:
@@ -157,8 +177,7 @@ class TabularAlgorithm(BaseAlgorithm):
         name = type(self).__name__
         check_action_space(self.action_space, name)
         self._setup_lr_schedule()
-        self._temperature_schedule = FloatSchedule(self.temperature)
-        self._epsilon_schedule = FloatSchedule(self.epsilon)
+        self._setup_exploration_schedules()
         self.set_random_seed(self.seed)
         learner_seed, policy_seed = np.random.SeedSequence(self.seed).spawn(2)
         self._rng = np.random.default_rng(learner_seed)
@@ -175,13 +194,57 @@ class TabularAlgorithm(BaseAlgorithm):
             self.observation_space,
             self.action_space,
             self.lr_schedule,
-            temperature=float(self._temperature_schedule(1.0)),
+            temperature=self._temperature_at(1.0),
             exploration=self.exploration,
             epsilon=float(self._epsilon_schedule(1.0)),
-            q_init=self.q_init,
+            q_init=self.initial_value,
             seed=self._policy_seed,
             **self.policy_kwargs,
         )
+
+    def _setup_exploration_schedules(self) -> None:
+        auto = isinstance(self.temperature, str)
+        self._temperature_schedule = None if auto else FloatSchedule(self.temperature)
+        self._epsilon_schedule = FloatSchedule(self.epsilon)
+
+    def _temperature_at(self, progress_remaining: float) -> float:
+        """The schedule's (or the constant's) T; with ``temperature="auto"`` the current table's
+        (before there is a table: the tied table's)."""
+        if self._temperature_schedule is None:
+            if getattr(self, "policy", None) is None:
+                return scale_free.TIED_TEMPERATURE
+            return scale_free.auto_temperature(self.q_table, self.relative_temperature)
+        return float(self._temperature_schedule(progress_remaining))
+
+    @property
+    def initial_value(self) -> float:
+        """The value of a table entry never updated: ``q_init``, or the optimistic bound
+        ``max(0, r_max) / (1 - gamma)`` of the rewards seen so far (with a single action, a
+        prediction problem, there is nothing to explore and entries start at 0)."""
+        if self.q_init == scale_free.OPTIMISTIC:
+            if self.action_space.n < 2:
+                return 0.0
+            return scale_free.optimistic_bound(self._reward_max, self.gamma)
+        return self.q_init
+
+    def _raise_optimistic_bound(self, table: np.ndarray, reward: float) -> None:
+        """A reward above every earlier one raises the bound of the entries never updated."""
+        old = self.initial_value
+        self._reward_max = reward
+        scale_free.raise_bound(table, old, self.initial_value)
+
+    @property
+    def _exploration_monitor(self) -> ExplorationMonitor:
+        """The model's monitor of degenerate exploration (made on first use, not saved)."""
+        if getattr(self, "_monitor", None) is None:
+            self._monitor = ExplorationMonitor(type(self).__name__, self.action_space.n, bool(self.uses_traces))
+        return self._monitor
+
+    def _exploration_text(self) -> str:
+        if self.exploration == "epsilon_greedy":
+            return f"epsilon-greedy, epsilon {self.policy.epsilon:g}"
+        automatic = " (temperature='auto')" if self._temperature_schedule is None else ""
+        return f"Boltzmann, T {self.policy.temperature:.3g}{automatic}"
 
     def _allocate_learner_state(self, n_envs: int) -> Any:
         """Per-env working memory of the rule, first axis = env: the trace sets of P-, Q- and C-Trace
@@ -193,11 +256,11 @@ class TabularAlgorithm(BaseAlgorithm):
     def _reset_learner_state(self) -> None:
         n_envs = self.n_envs if getattr(self, "n_envs", None) else 1
         self._learner_state = self._allocate_learner_state(n_envs)
-        self._stats = np.zeros(4)  # counters since the last log dump (learn_loop.NON_POLICY, ...)
+        self._stats = np.zeros(N_COUNTERS)  # since the last log dump, and since the monitor's window began
         self._n_updates = 0
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_learner_state", "_stats"]
+        return [*super()._excluded_save_params(), "_learner_state", "_stats", "_monitor"]
 
     def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
         """Replace the environment; the trace sets start empty for the new env(s)."""
@@ -283,10 +346,9 @@ class TabularAlgorithm(BaseAlgorithm):
             )
         total_timesteps = check_total_timesteps(total_timesteps, type(self).__name__)
         log_interval = self.log_interval if log_interval is None else log_interval
-        check_temperature(self.temperature, type(self).__name__)
+        scale_free.check_temperature_setting(self.temperature, type(self).__name__)
         check_epsilon(self.epsilon, type(self).__name__)
-        self._temperature_schedule = FloatSchedule(self.temperature)
-        self._epsilon_schedule = FloatSchedule(self.epsilon)
+        self._setup_exploration_schedules()
         total_timesteps, callback = self._setup_learn(
             total_timesteps, callback, reset_num_timesteps, tb_log_name or type(self).__name__, progress_bar
         )
@@ -319,28 +381,43 @@ class TabularAlgorithm(BaseAlgorithm):
         ``learning_table`` (a numpy view of its parameter). Bad data (a non-finite reward, an
         observation outside the space) raises the validators' errors before the table is touched.
         Without a callback (``callback=None``, no progress bar) SB3's per-step callback calls are
-        skipped: they would call nothing.
+        skipped: they would call nothing. The scale-free defaults (``common/exploration.py``) act
+        here: the automatic temperature is refreshed every ``refresh_interval`` steps, and a
+        reward above every earlier one raises the optimistic bound before the step's update.
         """
         env, encoder, name, n_envs = self.env, self.policy.encoder, type(self).__name__, self.env.num_envs
         calls_back = not (type(callback) is ConvertCallback and callback.callback is None)
         scheduled = callable(self.temperature) or callable(self.epsilon)
         constant_beta = None if callable(self.learning_rate) else float(self.lr_schedule(1.0))
+        table = self.policy.learning_table
+        # the scale-free defaults act on a Q table (AHC's and BOXES' tables have no temperature or q_init)
+        q_table_learner = isinstance(table, np.ndarray)
+        auto_temperature = q_table_learner and self._temperature_schedule is None
+        optimistic = q_table_learner and self.q_init == scale_free.OPTIMISTIC and self.action_space.n > 1
+        refresh_every, next_refresh = scale_free.refresh_interval(encoder.n_states), self.num_timesteps
+        monitor = self._exploration_monitor if q_table_learner else None
         # Discrete observations from a VecEnv buffer are the table rows (range-checked in the
         # compiled step); anything else goes through the encoder.
         discrete = isinstance(self.observation_space, spaces.Discrete) and int(self.observation_space.start) == 0
-        loop = LearnLoop(self.policy.learning_table, self._learner_state, self._rng, encoder.to_index(self._last_obs),
+        loop = LearnLoop(table, self._learner_state, self._rng, encoder.to_index(self._last_obs),
                          self._stats, encoder.n_states, EXPLORATION_MODES[self.exploration], self.gamma)
+        if monitor is not None:
+            monitor.start_window(self._stats)
         loop_actions, all_continuing = loop.actions, np.zeros(n_envs, dtype=np.int8)
         act_envs, step_for_rewards = compiled_act_batch(type(self), loop), {}  # step entry per reward dtype
         reward_dtype = step_envs = None
         progress = self._current_progress_remaining
-        self.policy.temperature = float(self._temperature_schedule(progress))
+        self.policy.temperature = self._temperature_at(progress)
         self.policy.epsilon = float(self._epsilon_schedule(progress))
         while self.num_timesteps < total_timesteps:
             if scheduled:
                 progress = self._current_progress_remaining
-                self.policy.temperature = float(self._temperature_schedule(progress))
+                if not auto_temperature:
+                    self.policy.temperature = self._temperature_at(progress)
                 self.policy.epsilon = float(self._epsilon_schedule(progress))
+            if auto_temperature and self.num_timesteps >= next_refresh:
+                self.policy.temperature = scale_free.auto_temperature(table, self.relative_temperature)
+                next_refresh = self.num_timesteps + refresh_every
             act_envs(loop, self.policy.temperature, self.policy.epsilon)
             actions = loop_actions.copy()
             new_obs, rewards, dones, infos = env.step(actions)
@@ -367,6 +444,10 @@ class TabularAlgorithm(BaseAlgorithm):
                         type(self), loop, rewards, outcomes, next_states, new_states
                     )
                 step_envs = step_for_rewards[reward_dtype]
+            if optimistic:
+                step_max = float(rewards[0] if n_envs == 1 else rewards.max())
+                if step_max > self._reward_max and math.isfinite(step_max):  # a non-finite reward is refused below
+                    self._raise_optimistic_bound(table, step_max)
             beta = constant_beta if constant_beta is not None else float(self.lr_schedule(self._current_progress_remaining))
             updates = step_envs(loop, rewards, outcomes, next_states, new_states, beta)
             if updates == INVALID_STEP:
@@ -379,6 +460,8 @@ class TabularAlgorithm(BaseAlgorithm):
             self._current_progress_remaining = 1.0 - float(self.num_timesteps) / float(total_timesteps)
             self._last_obs = new_obs
             self._last_episode_starts = dones
+            if monitor is not None and monitor.window_complete(self._stats, any_done):
+                monitor.check(self._stats, self._exploration_text(), self.logger)
             if calls_back:
                 callback.update_locals(locals())
                 if not callback.on_step():
@@ -407,6 +490,8 @@ class TabularAlgorithm(BaseAlgorithm):
         log("time/total_timesteps", self.num_timesteps, exclude="tensorboard")
         log("train/learning_rate", float(self.lr_schedule(self._current_progress_remaining)))
         log("train/temperature", self.policy.temperature)
+        if self.q_init == scale_free.OPTIMISTIC and isinstance(self.policy.learning_table, np.ndarray):
+            log("train/optimistic_bound", self.initial_value)
         log("train/n_updates", self._n_updates)
         log("train/mean_abs_q", float(np.abs(self.q_table).mean()))
         if stats[ACTIONS]:
@@ -414,5 +499,5 @@ class TabularAlgorithm(BaseAlgorithm):
             log("trace/updates_per_step", float(stats[UPDATES] / stats[ACTIONS]))
             if self.uses_traces:
                 log("trace/mean_active_pairs", float(stats[ACTIVE_SUM] / stats[ACTIONS]))
-        stats[:] = 0.0
+        stats[:LOG_COUNTERS] = 0.0
         self.logger.dump(step=self.num_timesteps)

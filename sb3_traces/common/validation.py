@@ -91,6 +91,16 @@ def check_temperature(temperature: Setting, algorithm: str) -> None:
             )
 
 
+def check_relative_temperature(ratio: float, algorithm: str) -> None:
+    """``relative_temperature`` (T as a fraction of the table's mean action gap) must be finite and > 0."""
+    value = _number(ratio, "relative_temperature", algorithm)
+    if not (0.0 < value < math.inf):
+        raise ValueError(
+            f"{algorithm}: relative_temperature must be a finite number > 0, got {ratio!r}: the automatic T is this "
+            "fraction of the table's mean action gap (sb3_traces/common/exploration.py; e.g. 0.1)."
+        )
+
+
 def check_epsilon(epsilon: Setting, algorithm: str) -> None:
     """The epsilon-greedy exploration probability must lie in [0, 1]."""
     for progress, value in _values_of(epsilon, "epsilon", algorithm):

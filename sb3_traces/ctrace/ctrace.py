@@ -27,3 +27,4 @@ class CTrace(TabularAlgorithm):
     """
 
     step_function: ClassVar = c_trace_step
+    default_relative_temperature: ClassVar[float] = 0.1  # docs/algorithms.md, "Defaults"

@@ -21,3 +21,4 @@ class PTrace(TabularAlgorithm):
     """
 
     step_function: ClassVar = p_trace_step
+    default_relative_temperature: ClassVar[float] = 0.02  # docs/algorithms.md, "Defaults"

@@ -6,7 +6,7 @@ from typing import Any, ClassVar
 
 from sb3_traces.common.tabular_algorithm import TabularAlgorithm
 from sb3_traces.q_lambda.kernel import Q_LAMBDA_VARIANTS, QLambdaState, allocate_q_lambda_state, q_lambda_step
-from sb3_traces.sarsa_lambda.sarsa_lambda import check_lambda
+from sb3_traces.sarsa_lambda.sarsa_lambda import TRACE_LEARNING_RATE, check_lambda
 
 
 class QLambda(TabularAlgorithm):
@@ -27,6 +27,8 @@ class QLambda(TabularAlgorithm):
     :param policy: the policy class or alias; the tabular Q-table by default
     :param lambda_: the trace decay lambda in [0, 1]
     :param variant: ``"watkins"`` or ``"peng"``
+    :param learning_rate: alpha in (0, 1], a float or a schedule (default 0.1, not the paper's 0.5: an
+        accumulating trace reaches 1 / (1 - gamma lambda), see ``sarsa_lambda.TRACE_LEARNING_RATE``)
     :param kwargs: the parameters of :class:`~sb3_traces.common.tabular_algorithm.TabularAlgorithm`
         (``learning_rate``, ``gamma``, ``temperature``, ``exploration``, ``epsilon``, ``q_init``,
         ``seed``, ``tensorboard_log``, ``verbose``, ...)
@@ -34,16 +36,23 @@ class QLambda(TabularAlgorithm):
 
     step_function: ClassVar = q_lambda_step
     uses_traces: ClassVar[bool] = False
+    default_relative_temperature: ClassVar[float] = 0.05  # docs/algorithms.md, "Defaults"
 
     def __init__(
-        self, env: Any = None, policy: Any = "TabularQPolicy", lambda_: float = 0.9, variant: str = "watkins", **kwargs: Any
+        self,
+        env: Any = None,
+        policy: Any = "TabularQPolicy",
+        lambda_: float = 0.9,
+        variant: str = "watkins",
+        learning_rate: Any = TRACE_LEARNING_RATE,
+        **kwargs: Any,
     ) -> None:
         name = type(self).__name__
         self.lambda_ = check_lambda(lambda_, name)
         if variant not in Q_LAMBDA_VARIANTS:
             raise ValueError(f"{name}: variant must be one of {sorted(Q_LAMBDA_VARIANTS)}, got {variant!r}.")
         self.variant = variant
-        super().__init__(env, policy, **kwargs)
+        super().__init__(env, policy, learning_rate=learning_rate, **kwargs)
 
     def _allocate_learner_state(self, n_envs: int) -> QLambdaState:
         n_states, n_actions = self.policy.q_table.shape

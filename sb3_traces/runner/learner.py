@@ -56,7 +56,17 @@ def resolve_algorithm(algorithm: Any) -> type:
     return cls
 
 
+_EXAMPLES = {"temperature": 0.02, "q_init": 0.0}
+#: the table's initial value in the compiled runner unless a run gives one
+RUNNER_Q_INIT = 0.0
+
+
 def _constant(value: Any, name: str, algorithm: str) -> float:
+    if isinstance(value, str):
+        raise ValueError(
+            f"{algorithm}: the compiled runner needs a number for {name}, got {value!r} (which adapts during "
+            f"{algorithm}.learn() only); pass the experiment's value, e.g. {name}={_EXAMPLES.get(name, 0.5)}"
+        )
     if callable(value):
         raise ValueError(
             f"{algorithm}: the compiled runner needs a constant {name}, got a schedule; "
@@ -74,13 +84,24 @@ def make_learner(
 ) -> LearnerSetup:
     """Build ``algorithm`` on ``gym.make(env_id, **env_kwargs)`` with ``seed`` and unpack it.
 
-    Keyword arguments whose value is None are left to the class's defaults.
+    Keyword arguments whose value is None are left to the class's defaults, except two the
+    compiled loops need as numbers: ``q_init`` is 0.0 unless given (the loops keep a table's
+    initial value fixed; they do not raise ``"optimistic"``'s bound), and a temperature must be
+    given where the class's default is ``"auto"``.
     """
     cls = resolve_algorithm(algorithm)
     kwargs = {key: value for key, value in algorithm_kwargs.items() if value is not None}
+    kwargs.setdefault("q_init", RUNNER_Q_INIT)
     model = cls(gym.make(env_id, **(env_kwargs or {})), seed=int(seed), **kwargs)
     name = cls.__name__
+    if isinstance(getattr(model, "q_init", 0.0), str):
+        _constant(model.q_init, "q_init", name)
     exploration = getattr(model, "exploration", "boltzmann")
+    temperature = getattr(model, "temperature", 1.0)
+    reads_temperature = (exploration == "boltzmann" and isinstance(model.policy.learning_table, np.ndarray)
+                         and model.action_space.n > 1)
+    if isinstance(temperature, str) and not reads_temperature:
+        temperature = 1.0  # epsilon-greedy, AHC's actor, BOXES and a single action never read it
     return LearnerSetup(
         name=name,
         model=model,
@@ -89,7 +110,7 @@ def make_learner(
         table=model.policy.learning_table,
         learner_state=model._learner_state,
         mode=EXPLORATION_MODES.get(exploration, BOLTZMANN),
-        temperature=_constant(getattr(model, "temperature", 1.0), "temperature", name),
+        temperature=_constant(temperature, "temperature", name),
         epsilon=_constant(getattr(model, "epsilon", 0.0), "epsilon", name),
         beta=_constant(model.learning_rate, "learning_rate", name),
         gamma=float(model.gamma),

@@ -132,8 +132,9 @@ def recorded_run(cls, env_id, n_episodes, **kwargs):
 @pytest.mark.parametrize("variant", ["watkins", "peng"])
 def test_q_lambda_with_lambda_zero_is_q_learning(variant):
     """Same seed, same draws, lambda = 0: the same table as 1-step Q-learning, bit for bit."""
-    q_lambda = QLambda("NonMarkov-v0", seed=1, lambda_=0.0, variant=variant).learn(3000)
-    q_learning = QLearning("NonMarkov-v0", seed=1).learn(3000)
+    same = {"learning_rate": 0.5, "temperature": 1.0, "q_init": 0.0}
+    q_lambda = QLambda("NonMarkov-v0", seed=1, lambda_=0.0, variant=variant, **same).learn(3000)
+    q_learning = QLearning("NonMarkov-v0", seed=1, **same).learn(3000)
     assert np.array_equal(q_lambda.q_table, q_learning.q_table)
     assert q_lambda.q_table.any()
 

@@ -60,7 +60,7 @@ def test_vec_env_with_four_envs_trains_one_shared_table(algorithm):
 
 
 def test_multidiscrete_observations_index_the_table():
-    model = CTrace(MultiDiscreteCorridor(), gamma=0.9, temperature=0.5, seed=0).learn(3_000)
+    model = CTrace(MultiDiscreteCorridor(), gamma=0.9, temperature=0.5, q_init=0.0, seed=0).learn(3_000)
     assert model.q_table.shape == (9, 2)
     assert model.q_table[np.ravel_multi_index((2, 1), (3, 3)), 1] == pytest.approx(1.0)
     assert model.q_table[np.ravel_multi_index((0, 0), (3, 3))].max() == pytest.approx(0.9**3, abs=1e-6)

@@ -58,7 +58,7 @@ class TableAfterEveryStep(BaseCallback):
 def test_learning_rate_schedule_gives_every_step_its_beta(algorithm, rule):
     env = RecordSteps(loop_mdp())
     snapshots = TableAfterEveryStep()
-    model = algorithm(env, learning_rate=jumping_rate, gamma=GAMMA, temperature=0.7, seed=3)
+    model = algorithm(env, learning_rate=jumping_rate, gamma=GAMMA, temperature=0.7, q_init=0.0, seed=3)
     model.learn(STEPS, callback=snapshots)
     steps = env.steps
     assert len(steps) == len(snapshots.tables) == STEPS
@@ -69,7 +69,8 @@ def test_learning_rate_schedule_gives_every_step_its_beta(algorithm, rule):
         non_policy += not reference.step(0, s, a, r, outcome, s_next, jumping_rate(progress_before(t)))
         np.testing.assert_allclose(snapshots.tables[t], reference.q, rtol=1e-10, atol=1e-12, err_msg=f"after step {t}")
     assert 20 < non_policy < STEPS - 20
-    constant = algorithm(loop_mdp(), learning_rate=jumping_rate(1.0), gamma=GAMMA, temperature=0.7, seed=3).learn(STEPS)
+    constant = algorithm(loop_mdp(), learning_rate=jumping_rate(1.0), gamma=GAMMA, temperature=0.7, q_init=0.0,
+                         seed=3).learn(STEPS)
     assert not np.allclose(constant.q_table, model.q_table)
 
 
@@ -95,10 +96,11 @@ def learnt_one_step_at_a_time(cls, kwargs, name, schedule):
 
 
 BOLTZMANN = [QLearning, PTrace, QTrace, CTrace, SarsaLambda, QLambda]
+ZERO_START = {"q_init": 0.0}  # a fixed start: the optimistic bound rises with the rewards seen
 CASES = [
-    *[(cls, {}, "temperature", falling_temperature) for cls in BOLTZMANN],
-    *[(cls, {"exploration": "epsilon_greedy"}, "epsilon", falling_epsilon) for cls in BOLTZMANN],
-    *[(cls, {"temperature": 0.7}, "learning_rate", jumping_rate) for cls in BOLTZMANN],
+    *[(cls, ZERO_START, "temperature", falling_temperature) for cls in BOLTZMANN],
+    *[(cls, {**ZERO_START, "exploration": "epsilon_greedy"}, "epsilon", falling_epsilon) for cls in BOLTZMANN],
+    *[(cls, {**ZERO_START, "temperature": 0.7}, "learning_rate", jumping_rate) for cls in BOLTZMANN],
     (AHC, {}, "learning_rate", jumping_rate),
 ]
 

@@ -40,7 +40,7 @@ def _kwargs(exploration: str = "boltzmann") -> dict:
     """The same exploration settings for every learner (every class takes them, through **kwargs
     for those with their own parameters: a filter on the explicit parameters of ``__init__`` once
     left SarsaLambda and QLambda at the default temperature)."""
-    return dict(temperature=TEMPERATURE, exploration=exploration, epsilon=EPSILON)
+    return dict(temperature=TEMPERATURE, exploration=exploration, epsilon=EPSILON, q_init=0.0)
 
 
 def _sb3_path(cls, seed: int, steps: int, exploration: str = "boltzmann", **env_kwargs):
@@ -168,7 +168,9 @@ def test_bad_runner_input_names_the_fix():
     with pytest.raises(TypeError, match="tabular"):
         run_cartpole("dqn", seed=0)
     with pytest.raises(ValueError, match="schedule"):
-        run_cartpole("ctrace", seed=0, learning_rate=lambda progress: 0.5)
+        run_cartpole("ctrace", seed=0, temperature=0.05, learning_rate=lambda progress: 0.5)
+    with pytest.raises(ValueError, match="needs a number for temperature"):
+        run_cartpole("ctrace", seed=0)
 
 
 def _robustness_reference(table, seed, restarts, criterion, **env_kwargs):

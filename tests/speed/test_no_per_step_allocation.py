@@ -20,7 +20,7 @@ WORKLOAD = textwrap.dedent(
     from sb3_traces.registry import TABULAR_ALGOS
     from sb3_traces.runner import run_cartpole, run_nonmarkov
 
-    limits = dict(noise_level=0.03, max_trials=10**6, criterion=10**9, max_episode_steps=10**9)
+    limits = dict(noise_level=0.03, max_trials=10**6, criterion=10**9, max_episode_steps=10**9, temperature=0.05)
     counts = {}
 
     def allocations(run, *args, **kwargs):

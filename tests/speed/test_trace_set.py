@@ -105,7 +105,7 @@ def test_no_function_compiled_without_reference_counting_returns_an_array():
     from sb3_traces.runner import run_cartpole, run_nonmarkov
 
     for name in TABULAR_ALGOS:  # compile every learner's functions
-        run_cartpole(name, 0, noise_level=0.03, max_total_steps=300, max_trials=10**6)
+        run_cartpole(name, 0, noise_level=0.03, max_total_steps=300, max_trials=10**6, temperature=0.05)
         if name != "boxes":
             run_nonmarkov(name, 0, trials=20)
     checked = 0

@@ -90,7 +90,9 @@ class HexapodEnv(gym.Env):
     :param render_mode: ``None`` or ``"rgb_array"`` (a top view of the legs).
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1.0 / CONTROL_PERIOD_S)}
+    #: ``discount``: the task's own horizon for learners that take it (``gamma=None``): about ten
+    #: steps, more than one 6-step gait cycle (``sb3_traces/common/discount.py``)
+    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1.0 / CONTROL_PERIOD_S), "discount": 0.9}
 
     def __init__(
         self,

@@ -1,0 +1,163 @@
+"""The scale-free defaults: temperature='auto' and q_init='optimistic' (common/exploration.py)."""
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import sb3_traces  # noqa: F401  (registers the envs)
+from sb3_traces import ALGOS, CTrace, PTrace, QLearning
+from sb3_traces.common.exploration import (
+    TIED_TEMPERATURE,
+    auto_temperature,
+    mean_action_gap,
+    optimistic_bound,
+    raise_bound,
+)
+from sb3_traces.runner import run_cartpole, run_nonmarkov
+
+def test_mean_action_gap_skips_tied_states():
+    q = np.array([[0.0, 0.0, 0.0], [1.0, 4.0, 2.0], [-1.0, -1.0, -3.0], [5.0, 5.0, 5.0]])
+    assert mean_action_gap(q) == (3.0 + 2.0) / 2
+    assert mean_action_gap(np.zeros((3, 2))) == 0.0
+    assert auto_temperature(np.zeros((3, 2)), 0.1) == TIED_TEMPERATURE
+    assert auto_temperature(q, 0.1) == pytest.approx(0.25)
+
+
+def test_raise_bound_lifts_only_the_entries_at_the_old_bound():
+    q = np.array([[2.0, 0.5], [2.0, 2.0], [-1.0, 2.0000001]])
+    assert raise_bound(q, 2.0, 7.0) == 3
+    np.testing.assert_array_equal(q, [[7.0, 0.5], [7.0, 7.0], [-1.0, 2.0000001]])
+
+
+def test_optimistic_bound_is_zero_for_rewards_below_zero():
+    assert optimistic_bound(-3.0, 0.9) == 0.0
+    assert optimistic_bound(2.0, 0.9) == pytest.approx(20.0)
+
+
+def _hexapod_run(reward_scale: float, steps: int = 3_000):
+    rewards = []
+
+    class Recorder(gym.Wrapper):
+        def step(self, action):
+            result = self.env.step(action)
+            rewards.append(result[1])
+            return result
+
+    env = Recorder(gym.make("Hexapod-v0", reward_scale=reward_scale))
+    model = CTrace(env, seed=3, gamma=0.9)
+    model.learn(steps)
+    return model, np.array(rewards)
+
+
+def test_scaling_the_reward_scales_the_table_and_changes_nothing_else():
+    """Scaling every reward by 4 (exact in floating point) scales the automatic temperature, the
+    optimistic bound and so every entry by 4: the same actions, bit for bit. With a fixed T the
+    runs would differ."""
+    base, base_rewards = _hexapod_run(1.0)
+    scaled, scaled_rewards = _hexapod_run(4.0)
+    np.testing.assert_array_equal(scaled_rewards, 4.0 * base_rewards)
+    np.testing.assert_array_equal(scaled.q_table, 4.0 * base.q_table)
+    assert scaled.policy.temperature == 4.0 * base.policy.temperature
+    assert base.policy.temperature != TIED_TEMPERATURE
+
+
+def test_untried_entries_hold_the_bound_of_the_largest_reward_seen():
+    model, rewards = _hexapod_run(1.0)
+    bound = max(0.0, rewards.max()) / (1.0 - 0.9)
+    assert model.initial_value == bound > 0.0
+    untried = model.q_table == bound
+    assert untried.sum() > 100  # most of the 4,096 entries are never reached in 3,000 steps
+    assert model.q_table.max() == bound  # no learnt value above the bound
+
+
+@pytest.mark.parametrize("name", ["ctrace", "qlearning", "ptrace"])
+def test_optimism_on_a_failure_signal_is_the_zero_start(name):
+    """Rewards are <= 0 on the cart-pole: the optimistic bound is 0, the same run as q_init=0."""
+    optimistic = ALGOS[name]("NoisyCartPoleBoxes-v0", seed=1).learn(5_000)
+    zero = ALGOS[name]("NoisyCartPoleBoxes-v0", seed=1, q_init=0.0).learn(5_000)
+    np.testing.assert_array_equal(optimistic.q_table, zero.q_table)
+    assert optimistic.initial_value == 0.0
+
+
+def test_a_single_action_starts_at_zero():
+    model = CTrace("RandomWalk21-v0", seed=0).learn(2_000)
+    assert model.initial_value == 0.0
+    assert model.q_table[0, 0] == 0.0 and model.q_table[-1, 0] == 0.0  # terminal rows: never updated
+
+
+def test_the_bound_and_the_temperature_mode_survive_save_and_load(tmp_path):
+    model, rewards = _hexapod_run(1.0, steps=1_000)
+    model.save(tmp_path / "m")
+    loaded = CTrace.load(tmp_path / "m", env="Hexapod-v0")
+    assert loaded.temperature == "auto" and loaded.q_init == "optimistic"
+    assert loaded.initial_value == model.initial_value
+    loaded.learn(500, reset_num_timesteps=False)  # raises further from the saved bound, not from 0
+    assert loaded.initial_value >= model.initial_value
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"temperature": "hot"}, "temperature must be 'auto'"),
+        ({"q_init": "high"}, "q_init must be 'optimistic'"),
+        ({"q_init": float("inf")}, "q_init must be finite"),
+        ({"q_init": float("nan")}, "q_init must be finite"),
+        ({"relative_temperature": 0.0}, "relative_temperature must be a finite number > 0"),
+        ({"relative_temperature": "0.1"}, r"got the string '0.1'; convert it first"),
+    ],
+)
+def test_bad_defaults_are_refused_with_the_fix(kwargs, message):
+    with pytest.raises((ValueError, TypeError), match=message):
+        CTrace("NonMarkov-v0", **kwargs)
+
+
+def test_the_runner_asks_for_numbers():
+    with pytest.raises(ValueError, match="needs a number for temperature.*temperature=0.02"):
+        run_cartpole("ctrace", seed=0, max_total_steps=100)
+    with pytest.raises(ValueError, match="needs a number for q_init.*q_init=0.0"):
+        run_nonmarkov("ctrace", seed=0, trials=10, q_init="optimistic")
+    assert run_nonmarkov("ctrace", seed=0, trials=10).settings  # q_init 0.0 unless given
+
+
+def _warnings_of(model, steps):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        model.learn(steps)
+    return [str(w.message) for w in caught if issubclass(w.category, UserWarning)]
+
+
+def test_a_nearly_greedy_learner_is_warned_once_naming_the_fix():
+    env = gym.make("Hexapod-v0").unwrapped  # continuing: no time limit ends a segment
+    model = CTrace(env, seed=0, gamma=0.9, exploration="epsilon_greedy", epsilon=0.0, q_init=0.0)
+    messages = _warnings_of(model, 10_500)  # no episode ends: the monitor's longest window, 10,000 steps
+    greedy = [m for m in messages if "exploration has all but stopped" in m]
+    stalled = [m for m in messages if "no table update" in m]
+    assert len(greedy) == 1 and "Raise the temperature" in greedy[0]
+    assert len(stalled) == 1
+    assert model._n_updates == 0
+
+
+def test_a_nearly_random_learner_is_warned_and_it_reaches_tensorboard(tmp_path):
+    model = QLearning("NoisyCartPoleBoxes-v0", seed=0, temperature=1e6, tensorboard_log=str(tmp_path))
+    messages = _warnings_of(model, 4_000)
+    assert sum("barely shows" in m for m in messages) == 1
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    run = next(tmp_path.iterdir())
+    events = EventAccumulator(str(run), size_guidance={"tensors": 0}).Reload()
+    assert any("exploration/warning" in tag for tag in events.Tags()["tensors"])
+
+
+def test_the_automatic_default_explores_without_warnings_on_the_shipped_tasks():
+    for env_id, steps in (("NoisyCartPoleBoxes-v0", 20_000), ("Hexapod-v0", 6_000), ("NonMarkov-v0", 6_000)):
+        assert _warnings_of(CTrace(env_id, seed=0), steps) == [], env_id
+    assert _warnings_of(PTrace("NoisyCartPoleBoxes-v0", seed=0), 20_000) == []
+
+
+def test_p_trace_on_a_continuing_task_is_told_it_never_learns():
+    """P-Trace keeps only pure returns to an episode's end: on the hexapod, cut at 1,000 steps,
+    it never updates, and says so."""
+    messages = _warnings_of(PTrace("Hexapod-v0", seed=0), 4_000)
+    assert sum("no table update" in m for m in messages) == 1
