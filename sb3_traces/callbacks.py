@@ -42,6 +42,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import TensorBoardOutputFormat
 
 from sb3_traces.envs.registration import NAMESPACE
+from sb3_traces.recommended import RECOMMENDED
 
 
 class DomainMetricCallback(BaseCallback):
@@ -274,15 +275,11 @@ def tensorboard_writer(logger: Any) -> Any:
     return None
 
 
-#: env id (without the ``sb3_traces/`` namespace) -> the callback class showing its learning curve
+#: env id (without the ``sb3_traces/`` namespace) -> the callback class showing its learning curve:
+#: this package's envs as :mod:`sb3_traces.recommended` names them, and gymnasium's CartPole
 DOMAIN_CALLBACKS: dict[str, type[DomainMetricCallback]] = {
-    "NoisyCartPole-v0": TrialLengthCallback,
-    "NoisyCartPoleBoxes-v0": TrialLengthCallback,
+    **{env_id: globals()[r.domain_callback] for env_id, r in RECOMMENDED.items() if r.domain_callback},
     "CartPole-v1": TrialLengthCallback,
-    "NonMarkov-v0": PayoffPerTrialCallback,
-    "Hexapod-v0": MickeysCallback,
-    "HexapodContinuous-v0": MickeysCallback,
-    "HexapodSerial-v0": MickeysCallback,
 }
 
 

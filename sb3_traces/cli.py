@@ -51,6 +51,10 @@ EPILOG = """examples:
 `sb3-traces COMMAND --help` explains each command's options."""
 
 
+#: ``log_interval`` that never dumps per episode (the CLI logs every N steps instead)
+NO_EPISODE_LOGS = 10**12
+
+
 class UserError(Exception):
     """A mistake in what the user asked for; the message says what to do instead (exit status 2)."""
 
@@ -143,16 +147,21 @@ def train(args: argparse.Namespace) -> int:
     from sb3_traces.callbacks import env_metric_callbacks
     from sb3_traces.registry import TABULAR_ALGOS
 
+    from sb3_traces.recommended import recommendation
+
     algorithm = resolve_algorithm(args.algo)
     env_id = check_env_id(args.env)
-    hyperparams = parse_key_values(args.hyperparams, "--hyperparams")
+    recommended = recommendation(env_id)
+    tabular = algorithm in TABULAR_ALGOS.values()
+    hyperparams = {**(recommended.hyperparams if tabular else {}), **parse_key_values(args.hyperparams, "--hyperparams")}
+    if args.timesteps is None:
+        args.timesteps = recommended.n_timesteps
     if args.timesteps < 1:
         raise UserError(f"--timesteps must be a positive number of steps, got {args.timesteps}")
     if args.n_envs < 1:
         raise UserError(f"--n-envs must be at least 1, got {args.n_envs}")
     if args.log_every_steps is not None and args.log_every_steps < 1:
         raise UserError(f"--log-every-steps must be at least 1, got {args.log_every_steps}")
-    tabular = algorithm in TABULAR_ALGOS.values()
     make_env = env_factory(args, env_id)
     # one env: a plain Env, so the algorithm wraps it as it would its own (ours: the lean VecEnv)
     env = make_env() if args.n_envs == 1 else make_vec_env(make_env, n_envs=args.n_envs, seed=args.seed)
@@ -169,19 +178,23 @@ def train(args: argparse.Namespace) -> int:
     callbacks = env_metric_callbacks(
         env_id, model_has_q_table=hasattr(model, "q_table"), q_histogram_every=args.q_histogram_every
     )
-    if args.log_every_steps is not None:
-        from stable_baselines3.common.callbacks import LogEveryNTimesteps
+    # a log table every N steps (ten per run by default) rather than one every few episodes: on
+    # the non-Markov problem's 2-step trials per-episode logs would be thousands of tables
+    log_every = args.log_every_steps or max(1, args.timesteps // 10)
+    from stable_baselines3.common.callbacks import LogEveryNTimesteps
 
-        callbacks.append(LogEveryNTimesteps(args.log_every_steps))
-    learn_kwargs: dict[str, Any] = {}
-    if args.log_interval is not None:
-        learn_kwargs["log_interval"] = args.log_interval
+    callbacks.append(LogEveryNTimesteps(log_every))
+    learn_kwargs: dict[str, Any] = {"log_interval": NO_EPISODE_LOGS if args.log_interval is None else args.log_interval}
+    if args.verbose:
+        settings = ", ".join(f"{k}={v!r}" for k, v in sorted(hyperparams.items())) or "the class defaults"
+        print(f"training {algorithm.__name__} on {env_id} for {args.timesteps:,} steps with {settings}; "
+              f"a log table every {log_every:,} steps")
     try:
         model.learn(
             args.timesteps,
             callback=callbacks,
             tb_log_name=args.tb_log_name or f"{algorithm.__name__}_{_env_slug(env_id)}",
-            progress_bar=args.progress_bar,
+            progress_bar=not args.no_progress_bar,
             **learn_kwargs,
         )
     except ValueError as error:  # the learners' checks (a NaN reward, BOXES given a success signal, ...)
@@ -450,21 +463,30 @@ def build_parser() -> argparse.ArgumentParser:
     p = commands.add_parser("train", help=DESCRIPTIONS["train"], description=DESCRIPTIONS["train"], parents=[env_options])
     p.add_argument("algo", metavar="ALGO", help="algorithm name: ctrace, ptrace, qtrace, qlearning, sarsa_lambda, q_lambda, ahc, boxes, or SB3's a2c, dqn, ppo, ...")
     p.add_argument("env", metavar="ENV", help="gymnasium env id, e.g. Hexapod-v0, NonMarkov-v0, NoisyCartPoleBoxes-v0")
-    p.add_argument("-n", "--timesteps", type=int, default=20_000, help="environment steps to train (default 20000)")
+    p.add_argument(
+        "-n", "--timesteps", type=int, default=None,
+        help="environment steps to train (default: the env's recommended run, sb3_traces.recommended; else 20000)",
+    )
     p.add_argument("--seed", type=int, default=None, help="seed of the env and the learner (default: random)")
     p.add_argument("--tensorboard-log", metavar="DIR", default=None, help="write TensorBoard event files under DIR")
     p.add_argument("--tb-log-name", default=None, help="TensorBoard run name (default: <Algorithm>_<ENV>)")
     p.add_argument("--save", metavar="PATH", default=None, help="where to save the model (default: ./<algo>_<ENV>.zip)")
     p.add_argument("--n-envs", type=int, default=1, help="parallel envs (tabular: one shared table, one trace set each)")
-    p.add_argument("--hyperparams", nargs="+", metavar="KEY=VALUE", help="constructor keywords, e.g. temperature=0.5 gamma=0.9")
+    p.add_argument(
+        "--hyperparams", nargs="+", metavar="KEY=VALUE",
+        help="constructor keywords, e.g. temperature=0.5 gamma=0.9 (over the env's recommended settings)",
+    )
     p.add_argument("--policy", default="MlpPolicy", help="policy of SB3's algorithms (tabular learners use their table)")
-    p.add_argument("--log-interval", type=int, default=None, help="episodes (SB3: its own unit) between log dumps")
+    p.add_argument(
+        "--log-interval", type=int, default=None,
+        help="also dump the logs every this many episodes (SB3's own unit; default: never, see --log-every-steps)",
+    )
     p.add_argument(
         "--log-every-steps", type=int, default=None, metavar="N",
-        help="also dump SB3's logs every N steps (for long or continuing episodes such as the hexapod's)",
+        help="print (and log) a table every N steps (default: ten tables per run)",
     )
     p.add_argument("--q-histogram-every", type=int, default=1_000, help="steps between Q-table histograms (tabular)")
-    p.add_argument("--progress-bar", action="store_true", help="show a progress bar")
+    p.add_argument("--no-progress-bar", action="store_true", help="hide the progress bar")
     p.add_argument("-v", "--verbose", type=int, default=1, help="0 silent, 1 training tables (default 1)")
     p.set_defaults(run=train)
 

@@ -9,9 +9,10 @@ What is searched (ALGORITHMS.md; every range on a log scale unless said otherwis
 
 - every learner with a learning rate: beta (``learning_rate``) in [0.05, 1], and gamma, sampled as
   ``1 - gamma`` in [1e-4, 0.2] (as rl-zoo3 does for its own algorithms);
-- Boltzmann learners (Q-learning, P-, Q-, C-Trace, SARSA(lambda), Q(lambda)): the temperature T in
-  [0.005, 5], wide because useful values span 0.02 on the cart-pole to a few units on the
-  non-Markov payoffs; SARSA(lambda) and Q(lambda) also lambda (``lambda_``, linear in [0, 0.99]);
+- Boltzmann learners (Q-learning, P-, Q-, C-Trace, SARSA(lambda), Q(lambda)): the automatic
+  temperature's ``relative_temperature`` in [0.005, 1] (T as a fraction of the table's mean action
+  gap, so one range serves every reward scale: an absolute T would need 0.02 on the cart-pole and
+  tens on the hexapod); SARSA(lambda) and Q(lambda) also lambda (``lambda_``, linear in [0, 0.99]);
 - AHC: the actor's alpha in [10, 10,000] (pole.c: 1000) and both trace decays (linear, [0, 0.99]);
 - BOXES (no learning rate or discount): the decay ``dk`` in [0.9, 1] (linear) and ``k`` in [1, 100].
 """
@@ -22,7 +23,7 @@ from typing import Any, Callable
 
 LEARNING_RATE_RANGE = (0.05, 1.0)
 ONE_MINUS_GAMMA_RANGE = (1e-4, 0.2)
-TEMPERATURE_RANGE = (0.005, 5.0)
+RELATIVE_TEMPERATURE_RANGE = (0.005, 1.0)
 DECAY_RANGE = (0.0, 0.99)
 
 
@@ -36,14 +37,14 @@ def _sample_beta_gamma(trial: Any) -> dict[str, Any]:
 
 
 def sample_boltzmann_params(trial: Any, n_actions: int = 0, n_envs: int = 1, additional_args: Any = None) -> dict[str, Any]:
-    """beta, gamma and T of a Boltzmann Q-table learner (Q-learning, P-, Q-, C-Trace)."""
+    """beta, gamma and the relative temperature of a Boltzmann Q-table learner (Q-learning, P-, Q-, C-Trace)."""
     params = _sample_beta_gamma(trial)
-    params["temperature"] = trial.suggest_float("temperature", *TEMPERATURE_RANGE, log=True)
+    params["relative_temperature"] = trial.suggest_float("relative_temperature", *RELATIVE_TEMPERATURE_RANGE, log=True)
     return convert_tabular_params(params)
 
 
 def sample_lambda_params(trial: Any, n_actions: int = 0, n_envs: int = 1, additional_args: Any = None) -> dict[str, Any]:
-    """beta, gamma, T and lambda of SARSA(lambda) and Q(lambda)."""
+    """beta, gamma, the relative temperature and lambda of SARSA(lambda) and Q(lambda)."""
     params = sample_boltzmann_params(trial)
     params["lambda_"] = trial.suggest_float("lambda_", *DECAY_RANGE)
     return params

@@ -248,3 +248,25 @@ def test_enjoy_records_an_mp4_video(ctrace_nonmarkov, capsys, tmp_path):
     assert status == 0 and "wrote 6 frames" in out
     reader = imageio.get_reader(video)
     assert reader.count_frames() == 6 and reader.get_meta_data()["fps"] == 4
+
+
+@pytest.mark.parametrize("env_id", ["NonMarkov-v0", "Hexapod-v0"])
+def test_train_gives_the_python_api_s_table_for_the_same_settings(tmp_path, env_id):
+    """`sb3-traces train ctrace ENV --seed 4 -n 3000` and `CTrace(ENV, seed=4).learn(3000)`: the same
+    defaults (the env's discount, the scale-free exploration), the same table."""
+    argv = ["train", "ctrace", env_id, "-n", "3000", "--seed", "4", "--save", str(tmp_path / "m"), "-v", "0",
+            "--no-progress-bar"]
+    assert main(argv) == 0
+    trained = CTrace.load(tmp_path / "m.zip")
+    api = CTrace(env_id, seed=4).learn(3000)
+    assert trained.gamma == api.gamma
+    assert (trained.q_table == api.q_table).all()
+    assert trained.q_table.any()
+
+
+def test_train_prints_a_table_every_tenth_of_the_run_not_every_few_episodes(tmp_path, capsys):
+    status, out, _ = _run(capsys, "train", "ctrace", "NonMarkov-v0", "-n", "4000", "--save", str(tmp_path / "m"),
+                          "--no-progress-bar")
+    assert status == 0
+    assert out.count("total_timesteps") == 10  # 2,000 two-step trials: per-episode logs would be 20 tables
+    assert "training CTrace on NonMarkov-v0 for 4,000 steps with the class defaults" in out

@@ -19,7 +19,7 @@ import pytest
 
 from sb3_traces.registry import TABULAR_ALGOS
 from sb3_traces.zoo import _option_value, with_our_defaults
-from sb3_traces.zoo.hyperparams import BOLTZMANN, for_algorithm, module_name
+from sb3_traces.zoo.hyperparams import for_algorithm, module_name
 from sb3_traces.zoo.samplers import SAMPLERS, convert_tabular_params, sample_boltzmann_params
 from tests.ecosystem.events import load_run, scalars
 
@@ -56,8 +56,9 @@ def test_train_saves_a_ctrace_model_and_enjoy_loads_it(tmp_path):
 
     model = CTrace.load(model_path)
     assert model.num_timesteps == 3000
-    assert (model.gamma, model.temperature) == (BOLTZMANN["Hexapod-v0"]["gamma"], BOLTZMANN["Hexapod-v0"]["temperature"])
-    assert np.any(model.q_table != 0.0)
+    # the shipped settings are the class defaults: the env's declared discount, the scale-free exploration
+    assert (model.gamma, model.temperature, model.q_init) == (0.9, "auto", "optimistic")
+    assert np.any(model.q_table != model.initial_value)
     # the shipped settings put the hexapod's own curve on TensorBoard
     points = scalars(load_run(tmp_path / "tb"), "hexapod/mickeys_per_100_steps")
     assert [step for step, _ in points] == [100 * (i + 1) for i in range(30)]
@@ -78,7 +79,7 @@ def test_one_short_optimize_trial_runs(tmp_path):
     reports = list((tmp_path / "logs" / "ctrace").glob("report_NonMarkov-v0_1-trials-1000-*.csv"))
     assert len(reports) == 1
     header = reports[0].read_text().splitlines()[0]
-    assert {"params_learning_rate", "params_one_minus_gamma", "params_temperature"} <= set(header.split(","))
+    assert {"params_learning_rate", "params_one_minus_gamma", "params_relative_temperature"} <= set(header.split(","))
 
 
 ERROR_CASES = [
@@ -183,9 +184,9 @@ def _emulated_port(env_id: str) -> dict:
 
 
 def test_sampler_gives_constructor_keywords():
-    trial = optuna.trial.FixedTrial({"learning_rate": 0.3, "one_minus_gamma": 0.01, "temperature": 0.2})
+    trial = optuna.trial.FixedTrial({"learning_rate": 0.3, "one_minus_gamma": 0.01, "relative_temperature": 0.2})
     params = sample_boltzmann_params(trial, n_actions=0, n_envs=1, additional_args={})
-    assert params == {"learning_rate": 0.3, "gamma": pytest.approx(0.99), "temperature": 0.2}
+    assert params == {"learning_rate": 0.3, "gamma": pytest.approx(0.99), "relative_temperature": 0.2}
     assert convert_tabular_params({"one_minus_gamma": 0.1, "temperature": 1.0}) == {"gamma": pytest.approx(0.9), "temperature": 1.0}
 
 
