@@ -36,13 +36,10 @@ GAMMA = 0.99
 TEMPERATURE = 1.0
 TABULAR = ("ptrace", "qtrace", "ctrace", "qlearning", "ahc")
 #: hyper-parameters of each tabular learner (part of the run key, so a change reruns it)
-TABULAR_HYPER: dict[str, dict[str, Any]] = {
-    "ptrace": {"learning_rate": 0.5, "gamma": GAMMA, "temperature": TEMPERATURE},
-    "qtrace": {"learning_rate": 0.5, "gamma": GAMMA, "temperature": TEMPERATURE},
-    "ctrace": {"learning_rate": 0.5, "gamma": GAMMA, "temperature": TEMPERATURE},
-    "qlearning": {"learning_rate": 0.5, "gamma": GAMMA, "temperature": TEMPERATURE},
-    "ahc": {},
-}
+#: the initial value of the tables: ours, the paper gives none (0, as in its era's tabular learners)
+Q_INIT = 0.0
+_PAPER = {"learning_rate": 0.5, "gamma": GAMMA, "temperature": TEMPERATURE, "q_init": Q_INIT}
+TABULAR_HYPER: dict[str, dict[str, Any]] = {"ptrace": _PAPER, "qtrace": _PAPER, "ctrace": _PAPER, "qlearning": _PAPER, "ahc": {}}
 SCALES = {
     "quick": {"trials": 1_000, "seeds": range(2), "deep": ("dqn", "ppo")},
     "paper": {"trials": 10_000, "seeds": range(10), "deep": DEEP_ALGOS},
