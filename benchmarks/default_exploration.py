@@ -30,7 +30,7 @@ import numpy as np
 
 from benchmarks.experiment_cli import SweepOptions, experiment_main
 from benchmarks.markdown import markdown_table
-from sb3_traces.sweep import make_grid
+from sb3_traces.sweep import make_grid, run_id
 
 GAIT_MICKEYS = 7_412  # the hand-crafted gait, per 100 steps (benchmarks/results/hexapod)
 TASKS = {
@@ -46,11 +46,17 @@ LEARNERS: dict[str, dict[str, Any]] = {
     "sarsa_lambda": {"tasks": tuple(TASKS), "hyper": {"learning_rate": 0.1}},
     "q_lambda": {"tasks": tuple(TASKS), "hyper": {"learning_rate": 0.1}},
 }
+RATIOS = (0.01, 0.02, 0.03, 0.05, 0.1, 0.2)
+#: each scale is a list of blocks; "declared" = each task at the discount it declares. The paper
+#: scale: every learner at the declared discounts (the rule's data), and the two learners the
+#: paper compares on the hexapod at three discounts (the sensitivity behind the declared ones)
 SCALES = {
-    "quick": {"ratios": (0.05, 0.1), "gammas": "declared", "seeds": range(1), "learners": ("ctrace", "qlearning"),
-              "steps_fraction": 0.1},
-    "paper": {"ratios": (0.01, 0.02, 0.03, 0.05, 0.1, 0.2), "gammas": (0.9, 0.95, 0.99), "seeds": range(5),
-              "learners": tuple(LEARNERS), "steps_fraction": 1.0},
+    "quick": [{"ratios": (0.05, 0.1), "gammas": "declared", "seeds": range(1), "learners": ("ctrace", "qlearning"),
+               "steps_fraction": 0.1}],
+    "paper": [{"ratios": RATIOS, "gammas": "declared", "seeds": range(5), "learners": tuple(LEARNERS),
+               "steps_fraction": 1.0},
+              {"ratios": (0.05, 0.1, 0.2), "gammas": (0.9, 0.95, 0.99), "seeds": range(5),
+               "learners": ("ctrace", "qlearning"), "steps_fraction": 1.0}],
 }
 
 
@@ -89,7 +95,16 @@ def run_cell(key: dict[str, Any]) -> dict[str, Any]:
     return {"score": float(score), "final_temperature": float(model.policy.temperature)}
 
 
-def keys(config: dict[str, Any]) -> list[dict[str, Any]]:
+def keys(blocks: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Every block's runs, once each (blocks may overlap)."""
+    grid = {}
+    for block in blocks:
+        for key in block_keys(block):
+            grid[run_id(key)] = key
+    return list(grid.values())
+
+
+def block_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
     grid = []
     for name in config["learners"]:
         for task in LEARNERS[name]["tasks"]:
