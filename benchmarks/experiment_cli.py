@@ -9,10 +9,12 @@ so a quick check never overwrites the committed paper-scale results.
 from __future__ import annotations
 
 import argparse
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+from sb3_traces.common.docstrings import first_sentence
 from sb3_traces.sweep import run_sweep
 
 RESULTS_ROOT = Path(__file__).resolve().parent / "results"
@@ -40,22 +42,32 @@ class SweepOptions:
         )
 
 
-def parse_arguments(experiment: str, argv: list[str] | None = None) -> tuple[str, Path, SweepOptions]:
-    """``(scale, output folder, sweep options)`` from the command line."""
-    parser = argparse.ArgumentParser(prog=f"python -m benchmarks.{experiment}", description=f"Run the {experiment} experiment.")
-    parser.add_argument("--scale", choices=SCALES, default="quick", help="quick (under a minute) or paper")
+def parse_arguments(experiment: str, argv: list[str] | None = None, description: str | None = None,
+                    folder: str | None = None, aliases: dict[str, str] | None = None) -> tuple[str, Path, SweepOptions]:
+    """``(scale, output folder, sweep options)`` from the command line.
+
+    :param experiment: the module's name (``python -m benchmarks.<experiment>``)
+    :param description: the ``--help`` text: the first sentence of this docstring (the module's)
+    :param folder: the results folder's name, if not ``experiment``
+    :param aliases: former names of the scales, still accepted (e.g. ``{"full": "paper"}``)
+    """
+    parser = argparse.ArgumentParser(prog=f"python -m benchmarks.{experiment}",
+                                     description=first_sentence(description) or f"Run the {experiment} experiment.")
+    parser.add_argument("--scale", choices=SCALES, default="quick", type=lambda name: (aliases or {}).get(name, name),
+                        help="quick (a few minutes at most, a check of the pipeline) or paper (the committed results)")
     parser.add_argument("--out", type=Path, default=None, help="output folder (default: see module docstring)")
     parser.add_argument("--backend", choices=("local", "ray"), default="local")
     parser.add_argument("--workers", type=int, default=2, help="local worker processes")
     parser.add_argument("--ray-address", default=None, help='Ray cluster ("auto" joins a running one)')
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     args = parser.parse_args(argv)
-    out = args.out or default_output(experiment, args.scale)
+    out = args.out or default_output(folder or experiment, args.scale)
     return args.scale, out, SweepOptions(args.backend, args.workers, args.ray_address, not args.no_progress)
 
 
 def experiment_main(experiment: str, run: Callable, argv: list[str] | None = None) -> None:
-    """The command line of one experiment: parse, ``run(scale, out, options)``, print its report."""
-    scale, out, options = parse_arguments(experiment, argv)
+    """The command line of one experiment: parse, ``run(scale, out, options)``, print its report
+    (``--help`` describes it by the first sentence of ``run``'s module docstring)."""
+    scale, out, options = parse_arguments(experiment, argv, description=sys.modules[run.__module__].__doc__)
     run(scale, out, options)
     print((out / "report.md").read_text())

@@ -28,10 +28,9 @@ from benchmarks.experiment_cli import RESULTS_ROOT, SCALES, SweepOptions
 from benchmarks.markdown import markdown_table
 from benchmarks.nonmarkov_reference import reference_points
 from benchmarks.stats import difference_ci, format_ci, verdict
+from sb3_traces.common.docstrings import first_sentence
 
 DISCUSSION = Path(__file__).resolve().parent / "discussion.md"
-#: the step-size study's scale names for ours
-STUDY4_SCALE = {"quick": "quick", "paper": "full"}
 
 
 def _by_algorithm(records: list[dict[str, Any]], metric) -> dict[str, list[float]]:
@@ -192,7 +191,7 @@ def write_summary(
             ["1. noisy pole-and-cart", f"`python -m benchmarks.cartpole --scale {scale}`", "[cartpole/report.md](cartpole/report.md)"],
             ["2. non-Markov problem", f"`python -m benchmarks.nonmarkov --scale {scale}`", "[nonmarkov/report.md](nonmarkov/report.md)"],
             ["3. hexapod", f"`python -m benchmarks.hexapod --scale {scale}`", "[hexapod/report.md](hexapod/report.md)"],
-            ["4. step-size study", f"`python -m benchmarks.step_size_study --scale {STUDY4_SCALE[scale]}`",
+            ["4. step-size study", f"`python -m benchmarks.step_size_study --scale {scale}`",
              "[study4/REPORT.md](study4/REPORT.md)"],
         ]),
         "",
@@ -201,7 +200,8 @@ def write_summary(
         "",
         "## The paper's claims against the measurements",
         "",
-        "Claims as the spec and the paper's abstract state them (the paper's own tables are not available here); "
+        "Claims as the paper's abstract and text state them (its own tables are not available here; "
+        "the protocols: docs/experiments.md); "
         "'agrees' = the 95 % Welch interval of the difference excludes 0 in the claimed direction.",
         "",
         markdown_table(["claim", "measured", "verdict"], claims),
@@ -217,7 +217,7 @@ def write_summary(
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m benchmarks.reproduce", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.reproduce", description=first_sentence(__doc__))
     parser.add_argument("--scale", choices=SCALES, default="quick")
     parser.add_argument("--out", type=Path, default=None, help="root folder (default: results/ or results/scratch/quick/)")
     parser.add_argument("--backend", choices=("local", "ray"), default="local")
@@ -237,7 +237,8 @@ def main(argv: list[str] | None = None) -> None:
     study4_report = None
     if args.only is None or "study4" in args.only:
         study4_report = step_size_study.run(
-            STUDY4_SCALE[args.scale], out / "study4", max_workers=args.workers, progress_bar=not args.no_progress
+            args.scale, out / "study4", max_workers=args.workers, progress_bar=not args.no_progress, backend=args.backend,
+            ray_address=args.ray_address
         )
     write_summary(args.scale, out, results, time.perf_counter() - start, study4_report)
     print(f"wrote {out / 'REPORT.md'}")

@@ -1,11 +1,13 @@
-"""Study 4 (the paper's conclusion; issue 9): C-Trace against SARSA(lambda), performance over a
-fixed budget against the step size on puddle-world, mountain-car, pole-and-cart and the 21-state
-random walk, mean and CIs over seeds, figures and a report section.
+"""Study 4, the paper's conclusion: C-Trace against SARSA(lambda), learning speed and step-size sensitivity.
+
+Performance over a fixed budget against the step size on puddle-world, mountain-car,
+pole-and-cart and the 21-state random walk, mean and CIs over seeds, figures and a report
+(protocol: ``docs/experiments.md``, "Step-size study").
 
 Usage::
 
-    python -m benchmarks.step_size_study --scale quick --out /tmp/study4      # under a minute
-    python -m benchmarks.step_size_study --scale full --out benchmarks/results/study4
+    python -m benchmarks.step_size_study --scale quick     # under a minute; results/scratch/quick/study4
+    python -m benchmarks.step_size_study --scale paper     # the committed benchmarks/results/study4
 
     from benchmarks.step_size_study import run
     report_path = run("quick", Path("/tmp/study4"))
@@ -17,11 +19,11 @@ See ``benchmarks/study4/`` for the pieces.
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 from pathlib import Path
 
+from benchmarks.experiment_cli import parse_arguments
 from benchmarks.study4.analysis import summarise
 from benchmarks.study4.figures import learning_curve_figure, step_size_figure
 from benchmarks.study4.grid import get_scale, study_grid
@@ -36,23 +38,28 @@ FIGURES = ("step_size_sensitivity.png", "learning_curves.png")
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
-def run(scale: str, out_dir: Path, max_workers: int = 2, progress_bar: bool = False) -> Path:
-    """Run (or resume) the study at ``scale`` (``"quick"`` or ``"full"``) into ``out_dir`` and write
+def run(scale: str, out_dir: Path, max_workers: int = 2, progress_bar: bool = False, backend: str = "local",
+        ray_address: str | None = None) -> Path:
+    """Run (or resume) the study at ``scale`` (``"quick"`` or ``"paper"``) into ``out_dir`` and write
     its report, figures and results file there.
 
-    :param scale: ``"quick"`` (3 seeds, short budgets, CI) or ``"full"`` (the committed results)
+    :param scale: ``"quick"`` (3 seeds, short budgets, CI) or ``"paper"`` (the committed results;
+        ``"full"``, its former name, still works)
     :param out_dir: folder of ``REPORT.md``, the figures and ``results_<scale>.jsonl``
     :param max_workers: processes of the sweep's local pool (1: in this process)
     :param progress_bar: show the sweep's progress bar
+    :param backend: ``"local"`` (a process pool) or ``"ray"``
+    :param ray_address: the Ray cluster's address (``"auto"`` joins a running one)
     :return: the path of ``REPORT.md``
     """
     study_scale = get_scale(scale)
+    scale = study_scale.name
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     keys = study_grid(study_scale)
     records = run_sweep(
-        run_one, keys, out_dir / f"results_{study_scale.name}.jsonl", max_workers=max_workers,
-        progress_bar=progress_bar, description=f"study 4 ({scale})",
+        run_one, keys, out_dir / f"results_{study_scale.name}.jsonl", backend=backend, max_workers=max_workers,
+        ray_address=ray_address, progress_bar=progress_bar, description=f"study 4 ({scale})",
     )
     summaries = summarise(records)
     title = f"Study 4, {scale} scale: C-Trace vs SARSA(λ)"
@@ -65,14 +72,13 @@ def run(scale: str, out_dir: Path, max_workers: int = 2, progress_bar: bool = Fa
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Command line: ``--scale {quick,full} --out DIR [--workers N]``."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scale", choices=["quick", "full"], default="quick")
-    parser.add_argument("--out", type=Path, default=None, help="output folder (default benchmarks/results/study4/<scale>)")
-    parser.add_argument("--workers", type=int, default=2, help="processes of the sweep pool (1: serial)")
-    args = parser.parse_args(argv)
-    out = args.out or Path(__file__).parent / "results" / "study4" / ("" if args.scale == "full" else args.scale)
-    print(run(args.scale, out, max_workers=args.workers, progress_bar=True))
+    """Command line: ``--scale quick|paper`` and the sweep options every benchmark takes
+    (``benchmarks/experiment_cli.py``); results in ``results/study4`` (paper) or
+    ``results/scratch/quick/study4``."""
+    scale, out, options = parse_arguments("step_size_study", argv, description=__doc__, folder="study4",
+                                          aliases={"full": "paper"})
+    print(run(scale, out, max_workers=options.workers, progress_bar=options.progress_bar, backend=options.backend,
+              ray_address=options.ray_address))
     return 0
 
 

@@ -1,4 +1,4 @@
-"""Study 4, the paper's conclusion: C-Trace against SARSA(lambda), step-size sensitivity (issue 9).
+"""Study 4, the paper's conclusion: C-Trace against SARSA(lambda), step-size sensitivity (docs/experiments.md).
 
 Pieces, read in order: ``domains.py`` (what is run and scored, the exploration rule),
 ``env_functions.py`` + ``episodic_loop.py`` (one compiled loop per run, equal to the SB3

@@ -1,4 +1,4 @@
-"""The study's four domains (EXPERIMENTS.md, "Study 4"): what is run on each, how it is scored,
+"""The study's four domains (docs/experiments.md, "Step-size study"): what is run on each, how it is scored,
 and the exploration rule, fixed before any result was seen and the same for every algorithm.
 
 - ``puddle``: ``PuddleWorldGrid-v0`` (20 x 20 cells, random starts, 1000-step limit); score: mean
@@ -94,23 +94,23 @@ DOMAINS: dict[str, Domain] = {
         Domain(
             "puddle", "puddle-world", "PuddleWorldGrid-v0", ef.puddle_reset, ef.puddle_step, 2,
             puddle_world.MAX_EPISODE_STEPS, "return", GRID_EXPLORATION,
-            episodes={"quick": 20, "full": 300},
+            episodes={"quick": 20, "paper": 300},
         ),
         Domain(
             "mountain_car", "mountain-car", "MountainCarTabular-v0", ef.mountain_car_reset,
             ef.mountain_car_env_step, 2, mountain_car.MAX_EPISODE_STEPS, "return", GRID_EXPLORATION,
-            episodes={"quick": 20, "full": 300},
+            episodes={"quick": 20, "paper": 300},
         ),
         Domain(
             "cartpole", "pole-and-cart", "NoisyCartPoleBoxes-v0", ef.cartpole_boxes_reset,
             ef.cartpole_boxes_step, ef.CARTPOLE_STATE_SIZE, CARTPOLE_MAX_EPISODE_STEPS, "length",
-            CARTPOLE_EXPLORATION, episodes={"quick": 30, "full": 300},
+            CARTPOLE_EXPLORATION, episodes={"quick": 30, "paper": 300},
             make_params=ef.noiseless_cartpole_params,
         ),
         Domain(
             "chain", "21-state random walk", "RandomWalk21-v0", ef.random_walk_reset,
             ef.random_walk_env_step, 1, random_walk.MAX_EPISODE_STEPS, "rms_error", {},
-            episodes={"quick": 20, "full": 100},
+            episodes={"quick": 20, "paper": 100},
         ),
     )
 }

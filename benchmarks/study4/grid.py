@@ -1,7 +1,7 @@
 """The sweep grid of the study, per scale: algorithm x domain x step size x lambda x seed.
 
-Step sizes form a log-uniform grid from 0.01 to 1 (2 points a decade at quick scale, 4 at full); SARSA(lambda) runs at every
-lambda of the scale with replacing traces (and, at full scale, also with accumulating traces at
+Step sizes form a log-uniform grid from 0.01 to 1 (2 points a decade at the quick scale, 4 at the paper scale); SARSA(lambda) runs at every
+lambda of the scale with replacing traces (and, at the paper scale, also with accumulating traces at
 lambda = 0.9, a supplement), C-Trace has no lambda. Every run key carries its budget of episodes, so runs
 of different scales never share an id in a results file.
 """
@@ -18,7 +18,7 @@ from sb3_traces.sweep import make_grid
 class Scale:
     """One scale of the study.
 
-    :param name: ``"quick"`` or ``"full"`` (the key of each domain's ``episodes``)
+    :param name: ``"quick"`` or ``"paper"`` (the key of each domain's ``episodes``)
     :param step_sizes: the step-size grid (alpha for SARSA(lambda), beta for C-Trace)
     :param lambdas: SARSA(lambda)'s lambda values
     :param seeds: seeds of every cell
@@ -41,12 +41,15 @@ def log_grid(points_per_decade: int, low_exponent: int = -2) -> tuple[float, ...
 
 SCALES = {
     "quick": Scale("quick", log_grid(2), (0.0, 0.9), tuple(range(3))),
-    "full": Scale("full", log_grid(4), (0.0, 0.5, 0.8, 0.9, 0.95), tuple(range(30)), accumulating_lambdas=(0.9,)),
+    "paper": Scale("paper", log_grid(4), (0.0, 0.5, 0.8, 0.9, 0.95), tuple(range(30)), accumulating_lambdas=(0.9,)),
 }
+#: the paper scale's former name (results made with ``--scale full`` are the paper scale's)
+ALIASES = {"full": "paper"}
 
 
 def get_scale(name: str) -> Scale:
-    """The scale called ``name``, or a ValueError listing the scales."""
+    """The scale called ``name`` (or its former name), or a ValueError listing the scales."""
+    name = ALIASES.get(name, name)
     if name not in SCALES:
         raise ValueError(f"unknown scale {name!r}; use one of {sorted(SCALES)}")
     return SCALES[name]

@@ -1,5 +1,5 @@
 """The study's report section (Markdown): set-up, per-domain tables, the verdict on each of the
-paper's claims, and, at full scale, the discussion written after reading those results."""
+paper's claims, and, at the paper scale, the discussion written after reading those results."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from benchmarks.study4.domains import DOMAINS, GAMMA
 from benchmarks.study4.grid import Scale
 from benchmarks.study4.run_one import SARSA_TRACE
 
-DISCUSSION = Path(__file__).with_name("discussion_full.md")
+DISCUSSION = Path(__file__).with_name("discussion_paper.md")
 
 
 def _number(value: float, digits: int = 3) -> str:
@@ -173,11 +173,11 @@ def write_report(
         *_findings(summaries),
         "",
     ]
-    if scale.name == "full" and DISCUSSION.exists():
+    if scale.name == "paper" and DISCUSSION.exists():
         lines += ["## Discussion", "", DISCUSSION.read_text().strip(), ""]
-    elif scale.name != "full":
+    elif scale.name != "paper":
         lines += [f"*Quick scale ({len(scale.seeds)} seeds, short budgets): a smoke test of the pipeline; "
-                  "its verdicts are not evidence. See the full-scale report.*", ""]
+                  "its verdicts are not evidence. See the paper-scale report.*", ""]
     lines += ["## Per domain", ""]
     for s in summaries.values():
         lines += _domain_section(s)

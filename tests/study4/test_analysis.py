@@ -104,4 +104,5 @@ def test_grid():
     assert {variant_name(k) for k in keys} == {"C-Trace", "SARSA(λ=0)", "SARSA(λ=0.9)"}
     assert all("lambda" not in k["settings"] for k in keys if k["algorithm"] == "ctrace")
     with pytest.raises(ValueError, match="use one of"):
-        get_scale("paper")
+        get_scale("huge")
+    assert get_scale("full") is SCALES["paper"]  # the paper scale's former name
