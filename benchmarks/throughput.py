@@ -1,6 +1,7 @@
-"""Throughput benchmark (docs/design.md, "Performance"): steps per second of every path on the
-noisy cart-pole, as ratios measured in one process (the machine is shared and noisy, so absolute
-numbers drift; ratios of neighbouring measurements much less).
+"""Throughput: steps per second of every path on the noisy cart-pole, as ratios measured in one process.
+
+The machine is shared and noisy, so absolute numbers drift; ratios of neighbouring measurements
+much less (``docs/design.md``, "Performance").
 
 Measured, in this order:
 
@@ -21,8 +22,8 @@ thread, so "per core" means what it says.
 Writes ``benchmarks/results/throughput.md`` (ratios, the targets met or missed and by how much),
 ``throughput.json`` (raw numbers) and ``throughput.png`` (the cost figure).
 
-Run: ``python -m benchmarks.throughput --scale paper`` (about three minutes), ``--scale quick`` for a
-smoke run.
+Run: ``python -m benchmarks.throughput --scale paper`` (about three minutes; the committed report),
+``--scale quick`` for a smoke run (the default; written to ``results/scratch/quick/throughput/``).
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 import sb3_traces  # noqa: F401  (registers the envs)
 from benchmarks.reference_loop import check_same_work, hand_written_q_learning
+from sb3_traces.common.docstrings import first_sentence
 from sb3_traces.common.traces import CONTINUING, TERMINATED
 from sb3_traces.envs.cartpole.dynamics import cartpole_params
 from sb3_traces.registry import TABULAR_ALGOS
@@ -425,13 +427,16 @@ def plot(r: dict[str, Any], path: pathlib.Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--scale", choices=sorted(SCALES), default="paper", help="paper: the report's figures; quick: a smoke run")
-    parser.add_argument("--quick", action="store_true", help="the same as --scale quick")
-    parser.add_argument("--out", type=pathlib.Path, default=RESULTS, help="directory of throughput.md/json/png")
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.throughput", description=first_sentence(__doc__))
+    parser.add_argument("--scale", choices=("quick", "paper"), default="quick",
+                        help="quick (a smoke run, the default) or paper (the committed report's numbers)")
+    parser.add_argument("--out", type=pathlib.Path, default=None,
+                        help="directory of throughput.md/json/png (default: benchmarks/results for paper, "
+                             "benchmarks/results/scratch/quick/throughput for quick)")
     args = parser.parse_args(argv)
-    scale = "quick" if args.quick else args.scale
+    scale = args.scale
     quick = scale == "quick"
+    out = args.out or (RESULTS if scale == "paper" else RESULTS / "scratch" / "quick" / "throughput")
     n = lambda steps: max(int(steps * SCALES[scale]), 200)  # noqa: E731
     pairs = 2 if quick else 5
     r: dict[str, Any] = {"scale": scale, "machine": f"{platform.processor() or platform.machine()}, "
@@ -478,10 +483,10 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         r["sparsity_ns"][name] = [rule_cost_ns(name, 162, k, n(150_000)) for k in REWARD_INTERVALS]
         r["states_ns"][name] = [rule_cost_ns(name, m, 10, n(150_000)) for m in STATE_COUNTS]
     r["load_end"] = _load()
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "throughput.json").write_text(json.dumps(r, indent=1))
-    plot(r, args.out / "throughput.png")
-    print(write_report(r, args.out / "throughput.md"))
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "throughput.json").write_text(json.dumps(r, indent=1))
+    plot(r, out / "throughput.png")
+    print(write_report(r, out / "throughput.md"))
     return r
 
 
