@@ -23,11 +23,14 @@ class AHC(TabularAlgorithm):
     "Neuronlike adaptive elements that can solve difficult learning control problems", with the
     constants and order of events of Sutton's ``pole.c`` (see ``sb3_traces/ahc/kernel.py``).
 
+    Paper: https://doi.org/10.1109/TSMC.1983.6313077
+
     The critic learns v by TD(lambda_v) from the internal reinforcement
     ``rhat = r + gamma v(s') - v(s)``; the actor moves its weights by ``alpha rhat e``. Two actions:
     ``P(action 1) = sigmoid(w[s])``; more: softmax over per-action preferences. The actor explores
-    by its own probabilities (no temperature or epsilon). In the paper it is a baseline on the
-    pole-and-cart and on the non-Markov problem.
+    by its own probabilities: the base class's exploration parameters (``temperature``,
+    ``exploration``, ``epsilon``, ``q_init``, ``relative_temperature``) are accepted and unused.
+    In the paper it is a baseline on the pole-and-cart and on the non-Markov problem.
 
     :param env: the environment (an id, an Env or a VecEnv); comes first
     :param policy: the policy class or alias; ``"ActorCriticTablePolicy"`` (w and v per box)
@@ -36,9 +39,6 @@ class AHC(TabularAlgorithm):
     :param gamma: discount of the critic in [0, 1) (pole.c: 0.95)
     :param actor_trace_decay: lambda_w in [0, 1) (pole.c: 0.9)
     :param critic_trace_decay: lambda_v in [0, 1) (pole.c: 0.8)
-    :param kwargs: the other parameters of
-        :class:`~sb3_traces.common.tabular_algorithm.TabularAlgorithm` (``seed``, ``log_interval``,
-        ``policy_kwargs``, ``tensorboard_log``, ``verbose``, ...; the exploration ones are unused)
     """
 
     policy_aliases: ClassVar = {"ActorCriticTablePolicy": ActorCriticTablePolicy}
@@ -46,6 +46,7 @@ class AHC(TabularAlgorithm):
     step_function: ClassVar = ahc_step
     act_function: ClassVar = actor_critic_act
     uses_traces: ClassVar[bool] = False
+    ignored_parameters: ClassVar = ("temperature", "exploration", "epsilon", "q_init", "relative_temperature")
 
     def __init__(
         self,

@@ -1,5 +1,5 @@
 """The adaptive heuristic critic (Barto, Sutton & Anderson 1983) as one compiled step function,
-in the order of Sutton's pole.c (ALGORITHMS.md, "Baselines")::
+in the order of Sutton's pole.c (docs/algorithms.md, "Baselines")::
 
     e[s] += (1 - lambda_w) (y - 0.5);  xbar[s] += (1 - lambda_v)     # s: the box acted in
     rhat = r + gamma v[s'] - v[s]       (v[s'] = 0 at failure)      # internal reinforcement

@@ -31,6 +31,9 @@ from stable_baselines3.common.vec_env.patch_gym import _patch_env
 from sb3_traces.common.action_selection import EXPLORATION_MODES, q_table_act
 from sb3_traces.common import exploration as scale_free
 from sb3_traces.common.discount import declared_discount
+from sb3_traces.common.docstrings import (
+    complete_parameters, constructor_parameters, documented_parameters, parameter_texts,
+)
 from sb3_traces.common.exploration_monitor import ExplorationMonitor
 from sb3_traces.common.learn_loop import (
     ACTIONS, ACTIVE_SUM, INVALID_STEP, LOG_COUNTERS, N_COUNTERS, NON_POLICY, UPDATES, LearnLoop,
@@ -71,6 +74,10 @@ def _environment_first(env: Any, policy: Any, aliases: dict[str, type]) -> tuple
 class TabularAlgorithm(BaseAlgorithm):
     """Base of the tabular value learners (one shared table, one trace set per environment).
 
+    Each subclass's docstring documents its own parameters; the entries below are appended to it
+    for every parameter it leaves undocumented (``__init_subclass__``), so ``help(CTrace)`` lists
+    them all. The exact update rules: ``docs/algorithms.md``.
+
     :param env: the environment (an id such as ``"Hexapod-v0"``, an Env or a VecEnv); comes first
     :param policy: the policy class or alias; the tabular Q-table by default
     :param learning_rate: beta in (0, 1], a float or a schedule of the remaining progress
@@ -109,6 +116,19 @@ class TabularAlgorithm(BaseAlgorithm):
     #: ``relative_temperature`` when none is given (``sb3_traces/common/exploration.py``: chosen per
     #: algorithm by one rule over the shipped tasks)
     default_relative_temperature: ClassVar[float] = scale_free.RELATIVE_TEMPERATURE
+    #: parameters of this base class that a subclass accepts (through ``**kwargs``) but does not use;
+    #: its docstring leaves them out
+    ignored_parameters: ClassVar[tuple[str, ...]] = ()
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        """Append the base class's ``:param:`` entries that the subclass's docstring leaves out (a
+        subclass that documents ``kwargs`` itself, or has no docstring, is left as it is)."""
+        super().__init_subclass__(**kwargs)
+        if cls.__doc__ is None:
+            return
+        base_init = None if "kwargs" in documented_parameters(cls.__doc__) else TabularAlgorithm.__init__
+        names = constructor_parameters(cls, base_init, cls.ignored_parameters)
+        cls.__doc__ = complete_parameters(cls.__doc__, names, parameter_texts(TabularAlgorithm.__doc__))
 
     def __init__(
         self,

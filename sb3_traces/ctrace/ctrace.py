@@ -12,6 +12,8 @@ class CTrace(TabularAlgorithm):
     """C-Trace, the paper's new algorithm: P-Trace plus a corrected truncated return (CTR) update
     whenever a non-policy action is chosen, so it also learns in continuing tasks.
 
+    Paper: https://dl.acm.org/doi/10.5555/3091696.3091749 (Sec. 4)
+
     Each visit's target is the n-step CTR
     ``y = sum_{i<n} gamma^i r_{t+i} + gamma^n max_b Q(s_{t+n}, b)`` with the horizon n as long as
     possible: up to the next non-policy action (eqs. 10-11, bootstrapped from the state that action
@@ -23,7 +25,7 @@ class CTrace(TabularAlgorithm):
         from sb3_traces import CTrace
         model = CTrace("Hexapod-v0", tensorboard_log="runs", verbose=1).learn(10_000)
 
-    Parameters are those of :class:`~sb3_traces.common.tabular_algorithm.TabularAlgorithm`.
+    The rule in full: ``docs/algorithms.md``, "C-Trace".
     """
 
     step_function: ClassVar = c_trace_step

@@ -12,12 +12,14 @@ class PTrace(TabularAlgorithm):
     """P-Trace: learns Q from direct (Monte Carlo) returns that stay *pure*: a pair's return counts
     only if no non-policy action was taken after it (Pendrith & Ryan 1996, Fig. 1).
 
+    Paper: https://dl.acm.org/doi/10.5555/3091696.3091749
+
     Each visit in a pure segment applies ``Q <- (1-beta) Q + beta y`` with ``y`` the discounted
     actual return to the end of the episode, done incrementally at rewards, non-policy actions and
     termination only. Experimentation insensitive: it learns the greedy policy's values while
     exploring. **Interpretation:** a truncated episode's traces are dropped without an update, so
     P-Trace is for trial-based (episodic) tasks; use :class:`~sb3_traces.CTrace` for continuing ones.
-    Parameters are those of :class:`~sb3_traces.common.tabular_algorithm.TabularAlgorithm`.
+    The rule in full: ``docs/algorithms.md``, "P-Trace".
     """
 
     step_function: ClassVar = p_trace_step

@@ -1,4 +1,4 @@
-"""Watkins' and Peng's Q(lambda) as one compiled step function (ALGORITHMS.md, "Baselines").
+"""Watkins' and Peng's Q(lambda) as one compiled step function (docs/algorithms.md, "Baselines").
 
 **Watkins** (Watkins 1989; Sutton & Barto 1998, Fig. 7.14)::
 

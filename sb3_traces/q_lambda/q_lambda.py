@@ -12,6 +12,9 @@ from sb3_traces.sarsa_lambda.sarsa_lambda import TRACE_LEARNING_RATE, check_lamb
 class QLambda(TabularAlgorithm):
     """Tabular Q(lambda) with accumulating traces, Watkins' (1989) or Peng's (Peng & Williams 1996).
 
+    Paper: Watkins (1989), "Learning from delayed rewards" (PhD thesis, Cambridge); Peng & Williams
+    (1996), "Incremental multi-step Q-learning", https://doi.org/10.1023/A:1018076709321
+
     - ``variant="watkins"``: ``delta = r + gamma max_b Q(s', b) - Q(s, a)``, ``Q += alpha delta e``;
       traces decay by gamma lambda after a greedy action and are **cut** (zeroed) when the next
       action is non-greedy, so it learns the greedy policy's values (Sutton & Barto 1998, Fig. 7.14).
@@ -29,9 +32,6 @@ class QLambda(TabularAlgorithm):
     :param variant: ``"watkins"`` or ``"peng"``
     :param learning_rate: alpha in (0, 1], a float or a schedule (default 0.1, not the paper's 0.5: an
         accumulating trace reaches 1 / (1 - gamma lambda), see ``sarsa_lambda.TRACE_LEARNING_RATE``)
-    :param kwargs: the parameters of :class:`~sb3_traces.common.tabular_algorithm.TabularAlgorithm`
-        (``learning_rate``, ``gamma``, ``temperature``, ``exploration``, ``epsilon``, ``q_init``,
-        ``seed``, ``tensorboard_log``, ``verbose``, ...)
     """
 
     step_function: ClassVar = q_lambda_step

@@ -11,9 +11,10 @@ from sb3_traces.qlearning.kernel import q_learning_step
 class QLearning(TabularAlgorithm):
     """Tabular 1-step Q-learning: ``Q(s,a) <- (1-beta) Q(s,a) + beta (r + gamma max_b Q(s',b))``.
 
+    Paper: Watkins & Dayan (1992), "Q-learning", https://doi.org/10.1007/BF00992698
+
     The TD baseline of Pendrith & Ryan (1996); bootstraps from the final observation on truncation
-    and uses ``y = r`` at termination. Parameters are those of
-    :class:`~sb3_traces.common.tabular_algorithm.TabularAlgorithm`.
+    and uses ``y = r`` at termination (``docs/algorithms.md``, "1-step Q-learning").
     """
 
     step_function: ClassVar = q_learning_step

@@ -11,10 +11,12 @@ from sb3_traces.qtrace.kernel import q_trace_step
 class QTrace(TabularAlgorithm):
     """Q-Trace, the paper's TD / actual-return hybrid.
 
+    Paper: https://dl.acm.org/doi/10.5555/3091696.3091749
+
     **Interpretation** (the paper gives no pseudo-code): every step the 1-step Q-learning update of
     the pair just taken, plus the P-Trace bookkeeping and terminal update of Fig. 1, starting from Q
     as the TD updates left it; non-policy actions zero the traces, truncation drops them.
-    Parameters are those of :class:`~sb3_traces.common.tabular_algorithm.TabularAlgorithm`.
+    The rule in full: ``docs/algorithms.md``, "Q-Trace".
     """
 
     step_function: ClassVar = q_trace_step

@@ -23,9 +23,11 @@ def check_lambda(lambda_: float, algorithm: str) -> float:
 
 
 class SarsaLambda(TabularAlgorithm):
-    """Tabular SARSA(lambda) with accumulating or replacing eligibility traces (Rummery & Niranjan
-    1994, "On-line Q-learning using connectionist systems"; replacing traces: Singh & Sutton 1996;
-    the algorithm of Sutton & Barto 1998, Fig. 7.11)::
+    """Tabular SARSA(lambda) with accumulating or replacing eligibility traces.
+
+    Paper: Rummery & Niranjan (1994), "On-line Q-learning using connectionist systems", Cambridge
+    University CUED/F-INFENG/TR 166; replacing traces: Singh & Sutton (1996), Machine Learning 22;
+    the algorithm of Sutton & Barto (1998), "Reinforcement Learning: An Introduction", Fig. 7.11::
 
         delta = r + gamma Q(s', a') - Q(s, a);  e(s, a) += 1 (or <- 1)
         Q += alpha delta e;  e *= gamma lambda
@@ -44,9 +46,6 @@ class SarsaLambda(TabularAlgorithm):
         actions b of the visited state (Singh & Sutton's variant)
     :param learning_rate: alpha in (0, 1], a float or a schedule (default 0.1, not the paper's 0.5:
         see ``TRACE_LEARNING_RATE``)
-    :param kwargs: the parameters of :class:`~sb3_traces.common.tabular_algorithm.TabularAlgorithm`
-        (``learning_rate``, ``gamma``, ``temperature``, ``exploration``, ``epsilon``, ``q_init``,
-        ``seed``, ``tensorboard_log``, ``verbose``, ...)
     """
 
     step_function: ClassVar = sarsa_lambda_step
