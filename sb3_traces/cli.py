@@ -20,6 +20,8 @@ Entry points of other parts, loaded only when their sub-command runs:
 - ``bench NAME``: ``benchmarks/NAME.py`` (``--dir``, else in the working directory, else beside
   the package in a source checkout) should define ``main(argv: list[str] | None) -> int | None``.
   If it defines no ``main``, it runs as a script (``__main__``, ``sys.argv`` = the arguments).
+  The benchmarks are not part of the installed package (a wheel has only ``sb3_traces``): without
+  a checkout, ``bench`` says in one line how to get one.
 - ``emulator``: ``sb3_traces.hardware.serve_pty.main(argv: list[str] | None) -> int | None``.
 """
 
@@ -37,7 +39,7 @@ from typing import Any, Sequence
 DESCRIPTIONS = {
     "train": "Train an algorithm (ours or SB3's, by name) on a registered env and save the model.",
     "enjoy": "Run a saved model on an env, print each episode's return, optionally record a GIF or video.",
-    "bench": "Run one of the benchmark scripts (benchmarks/NAME.py); without NAME, list them.",
+    "bench": "Run one of the benchmark scripts of a source checkout (benchmarks/NAME.py); without NAME, list them.",
     "emulator": "Serve the emulated hexapod servo board and mouse on pseudo-terminals; options are its own.",
 }
 
@@ -348,16 +350,41 @@ def write_video(frames: Sequence[Any], path: str, fps: int) -> None:
 
 
 # --------------------------------------------------------------------------- bench / emulator
+#: a file every benchmarks folder of this project has (a folder named ``benchmarks`` beside an
+#: installed package may be another project's)
+BENCHMARKS_MARKER = "reproduce.py"
+
+
 def benchmarks_dir(explicit: str | None) -> Path:
-    """Where the benchmark scripts are: ``--dir``, else ``./benchmarks``, else the source checkout's."""
-    candidates = [Path(explicit)] if explicit else [Path.cwd() / "benchmarks", Path(__file__).resolve().parents[1] / "benchmarks"]
+    """Where the benchmark scripts are: ``--dir``, else ``./benchmarks``, else the source checkout's
+    (beside the package). An installed wheel has none: the error says how to get a checkout."""
+    if explicit:
+        if Path(explicit).is_dir():
+            return Path(explicit)
+        raise UserError(f"--dir {explicit}: no such folder")
+    candidates = [Path.cwd() / "benchmarks", Path(__file__).resolve().parents[1] / "benchmarks"]
     for candidate in candidates:
-        if candidate.is_dir():
+        if (candidate / BENCHMARKS_MARKER).is_file():
             return candidate
     raise UserError(
-        "no benchmarks folder found (looked in " + ", ".join(str(c) for c in candidates) + "): run from a source "
-        "checkout of sb3-traces or pass --dir PATH"
+        "the benchmarks are not installed with the package: clone the sb3-traces repository"
+        f"{_source_url()} and run `sb3-traces bench` (or `python -m benchmarks.NAME`) in the checkout, or pass --dir PATH"
     )
+
+
+def _source_url() -> str:
+    """`` (URL)`` of the package's source repository, if its metadata names one, else ``""``."""
+    from importlib import metadata
+
+    try:
+        urls = metadata.metadata("sb3-traces").get_all("Project-URL") or []
+    except metadata.PackageNotFoundError:
+        return ""
+    for entry in urls:
+        label, _, url = entry.partition(",")
+        if label.strip().lower() in ("source", "repository", "homepage"):
+            return f" ({url.strip()})"
+    return ""
 
 
 def _scripts(folder: Path) -> dict[str, Path]:
@@ -371,12 +398,14 @@ def _scripts(folder: Path) -> dict[str, Path]:
     return scripts
 
 
-def _first_doc_line(path: Path) -> str:
+def _description(path: Path) -> str:
+    """The first sentence of the script's module docstring (``common/docstrings.py``)."""
+    from sb3_traces.common.docstrings import first_sentence
+
     try:
-        doc = ast.get_docstring(ast.parse(path.read_text()))
+        return first_sentence(ast.get_docstring(ast.parse(path.read_text())))
     except SyntaxError:
-        doc = None
-    return (doc or "").strip().splitlines()[0] if doc else ""
+        return ""
 
 
 def _defines_main(path: Path) -> bool:
@@ -395,7 +424,7 @@ def bench(args: argparse.Namespace) -> int:
         if not scripts:
             print(f"no benchmark scripts in {folder}")
         for name, path in scripts.items():
-            print(f"{name:24s} {_first_doc_line(path)}")
+            print(f"{name:24s} {_description(path)}")
         return 0
     if args.name not in scripts:
         raise UserError(f"no benchmark {args.name!r} in {folder}; available: {', '.join(scripts) or 'none'}")
