@@ -1,4 +1,4 @@
-"""Experiment 2: the non-Markov decision problem (EXPERIMENTS.md, domain 2; the paper's Table 1).
+"""Experiment 2: the non-Markov decision problem (docs/experiments.md, section 2; the paper's Table 1).
 
 Protocol: 10,000 trials per run (2 steps each), seeds 0-9, metric the average payoff per trial over
 all trials, learning included. Tabular learners through SB3's ``learn()``: learning factor 0.5,

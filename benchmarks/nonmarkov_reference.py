@@ -1,4 +1,4 @@
-"""Reference points of the non-Markov problem, derived by exact enumeration (EXPERIMENTS.md, domain 2).
+"""Reference points of the non-Markov problem, derived by exact enumeration (docs/experiments.md, section 2).
 
 All payoffs are expected rewards per trial, computed from ``sb3_traces.envs.nonmarkov.REWARDS``:
 

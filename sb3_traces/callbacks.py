@@ -1,4 +1,4 @@
-"""TensorBoard views of a run in each domain's own terms (EXPERIMENTS.md), plus the Q-table.
+"""TensorBoard views of a run in each domain's own terms (docs/experiments.md), plus the Q-table.
 
 SB3 logs ``rollout/ep_rew_mean``; the paper measures other things, and these callbacks put them on
 TensorBoard next to SB3's scalars:
@@ -96,7 +96,7 @@ class DomainMetricCallback(BaseCallback):
 
 
 class TrialLengthCallback(DomainMetricCallback):
-    """Pole-and-cart's learning curve: the length of each trial in steps (EXPERIMENTS.md, domain 1:
+    """Pole-and-cart's learning curve: the length of each trial in steps (docs/experiments.md, section 1:
     learning ends with a trial that balances 10,000 steps).
 
     :param key: the scalar's name
@@ -129,7 +129,7 @@ class TrialLengthCallback(DomainMetricCallback):
 
 
 class PayoffPerTrialCallback(DomainMetricCallback):
-    """The non-Markov problem's measure: payoff (summed reward) per trial (EXPERIMENTS.md, domain 2).
+    """The non-Markov problem's measure: payoff (summed reward) per trial (docs/experiments.md, section 2).
 
     Writes the mean payoff of each ``window`` trials, and the running mean over every trial since
     training started, which at 10,000 trials is the protocol's number (learning included).
@@ -170,8 +170,8 @@ class PayoffPerTrialCallback(DomainMetricCallback):
 
 
 class MickeysCallback(DomainMetricCallback):
-    """The hexapod's performance: nett forward mouse motion in mickeys per 100 steps (EXPERIMENTS.md,
-    domain 3), summed from ``info["forward_mickeys"]`` over consecutive windows of each env's steps.
+    """The hexapod's performance: nett forward mouse motion in mickeys per 100 steps (docs/experiments.md,
+    section 3), summed from ``info["forward_mickeys"]`` over consecutive windows of each env's steps.
 
     A window runs across episode boundaries: the task is continuing and the time limit only cuts it
     for reporting. A step of ``HexapodSerial-v0`` that lost the link (``info["link_lost"]``, no

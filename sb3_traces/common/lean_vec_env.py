@@ -1,4 +1,4 @@
-"""A lean single-environment VecEnv for this package's own environments (DESIGN.md, "Performance").
+"""A lean single-environment VecEnv for this package's own environments (docs/design.md, "Performance").
 
 SB3's ``DummyVecEnv`` deep-copies every step's info dicts and the observation buffer (the copies
 guard against an env that reuses its info dict or observation arrays); for a tabular learner on

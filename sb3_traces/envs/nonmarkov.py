@@ -1,4 +1,4 @@
-"""The paper's non-Markov decision problem as ``NonMarkov-v0`` (EXPERIMENTS.md, domain 2).
+"""The paper's non-Markov decision problem as ``NonMarkov-v0`` (docs/experiments.md, section 2).
 
 Four states A=0, B=1, C=2, D=3; two actions. A trial starts in A or B (equally likely); from A
 or B action 0 leads to C and action 1 to D (reward 0). Any action in C or D ends the trial with a

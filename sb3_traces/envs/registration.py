@@ -1,7 +1,7 @@
 """Register an environment under its bare id and under the ``sb3_traces/`` namespace.
 
 gymnasium 1.x has no entry-point plugin loading, so ``import sb3_traces`` calls this for every
-environment the package ships (DESIGN.md, "How a user meets it").
+environment the package ships (docs/design.md, "Adding a domain").
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """The compiled runner: a built-in environment and a tabular learner stepped together in one
-compiled loop for a whole run (DESIGN.md, "Performance"; issue 5).
+compiled loop for a whole run (docs/design.md, "The compiled runner").
 
 Contract (the experiments code against it):
 

@@ -1,4 +1,4 @@
-"""The compiled non-Markov runner (EXPERIMENTS.md, domain 2): a learner and ``NonMarkov-v0``
+"""The compiled non-Markov runner (docs/experiments.md, section 2): a learner and ``NonMarkov-v0``
 stepped together for a whole run of trials, returning the payoff of every trial.
 
 Same draws as the SB3 path, so the same table as ``Algo("NonMarkov-v0", seed=seed).learn(2 *
@@ -104,7 +104,7 @@ def run_nonmarkov(
     :param trials: number of trials (2 steps each)
     :param learning_rate: beta, a constant
     :param gamma: discount (None: the class default)
-    :param temperature: Boltzmann temperature (EXPERIMENTS.md: T = 1.0; None: the class default)
+    :param temperature: Boltzmann temperature (the paper's T = 1.0; None: the class default)
     :param algorithm_kwargs: further constructor arguments of the algorithm
     """
     if int(trials) < 1:

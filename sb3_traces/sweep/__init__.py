@@ -1,6 +1,6 @@
 """The sweep runner: an (algorithm x domain x setting x seed) grid on a local process pool or a Ray
-cluster, each finished run appended to a JSONL file at once, resumable after a kill (DESIGN.md,
-"Scale beyond one machine").
+cluster, each finished run appended to a JSONL file at once, resumable after a kill (docs/design.md,
+"The sweep runner").
 
 Usage::
 

@@ -1,4 +1,4 @@
-"""The conclusion study's domains (EXPERIMENTS.md, "Study 4"), registered on import.
+"""The conclusion study's domains (docs/experiments.md, "Step-size study"), registered on import.
 
 | id | obs | actions | max_episode_steps |
 |---|---|---|---|

@@ -5,7 +5,7 @@ The tabular learners need a ``Discrete`` observation; the study's two continuous
 cell in an ``n0 x n1`` grid of equal cells over ``[low0, high0] x [low1, high1]``, row-major in the
 first variable: ``index = cell0 * n1 + cell1``. Points on or past an edge go to the edge cell, so
 every point has a cell. Being compiled and pure, the same encoder serves the gymnasium env and a
-compiled sweep runner (DESIGN.md, "One implementation of each rule"); it bins exactly as the
+compiled sweep runner (docs/design.md, "One implementation of each rule"); it bins exactly as the
 package's general Python wrapper ``sb3_traces.envs.DiscretizeObservation`` does (tested), which is
 not callable from compiled code. The study envs encode their float64 state, whereas that wrapper
 put in front of a Box env would see the float32 observation; the two can differ for a point within
