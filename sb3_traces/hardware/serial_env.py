@@ -182,7 +182,8 @@ class HexapodSerialEnv(gym.Env):
     :param mini_ssc_range_us: a Mini SSC board's pulse offset at positions 0 and 254
     """
 
-    metadata = {"render_modes": []}
+    #: ``discount``: the simulator's (``gamma=None`` takes it, ``sb3_traces/common/discount.py``)
+    metadata = {"render_modes": [], "discount": 0.9}
 
     def __init__(
         self,
