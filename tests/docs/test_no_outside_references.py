@@ -1,0 +1,55 @@
+"""No file of the project, outside tests, points at documents the repository does not have (the
+design, algorithm and experiment notes it was built from, "the spec", a shared folder) or at a
+tracker issue number: a reader has none of them. The project's own docs are docs/*.md."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+OUTSIDE = re.compile(
+    r"\b(EXPERIMENTS|DESIGN|ALGORITHMS)\.md|(?i:\bthe spec\b|\bspec offers\b|shared/spec|\.\./shared|\bissues? #?\d+)"
+)
+#: files being rewritten on other branches, each with a reference the merge removes; when it is
+#: gone the test fails until the file leaves this list
+IN_FLIGHT = {
+    "benchmarks/cartpole.py": "the cart-pole experiment",
+    "benchmarks/cartpole_deep.py": "the cart-pole experiment",
+    "benchmarks/exploration_rule.py": "the cart-pole experiment",
+    "benchmarks/discussion.md": "the cart-pole part of the discussion",
+    "benchmarks/results/REPORT.md": "written from the cart-pole part of the discussion",
+    "sb3_traces/envs/cartpole/__init__.py": "the cart-pole experiment",
+    "sb3_traces/envs/cartpole/dynamics.py": "the cart-pole experiment",
+    "sb3_traces/envs/cartpole/env.py": "the cart-pole experiment",
+    "sb3_traces/runner/cartpole.py": "the cart-pole experiment",
+    "sb3_traces/boxes/kernel.py": "BOXES, rewritten with the cart-pole experiment",
+}
+
+
+def _project_files() -> list[str]:
+    try:
+        listed = subprocess.run(["git", "ls-files"], cwd=REPO, capture_output=True, text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        pytest.skip("not a git checkout")
+    return [name for name in listed.splitlines()
+            if not name.startswith("tests/") and name.endswith((".py", ".md", ".toml", ".txt", ".yml", ".cfg"))]
+
+
+def _references(name: str) -> list[str]:
+    text = (REPO / name).read_text(errors="replace")
+    return [f"{name}:{text.count(chr(10), 0, m.start()) + 1}: {m.group(0)}" for m in OUTSIDE.finditer(text)]
+
+
+def test_nothing_outside_tests_points_at_documents_the_repository_does_not_have():
+    found = [line for name in _project_files() if name not in IN_FLIGHT for line in _references(name)]
+    assert not found, "point these at docs/ or say the thing itself:\n" + "\n".join(found)
+
+
+@pytest.mark.parametrize("name", sorted(IN_FLIGHT))
+def test_in_flight_files_still_need_their_scrub(name):
+    """An exemption lasts only while its file still has such a reference."""
+    assert not (REPO / name).exists() or _references(name), f"{name} is clean now: remove it from IN_FLIGHT"
