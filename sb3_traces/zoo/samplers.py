@@ -5,7 +5,7 @@ trial (``-optimize``) and ``HYPERPARAMS_CONVERTER[algo](trial.params)`` to turn 
 into constructor keywords (``--trial-id``). The arguments after ``trial`` size networks and buffers
 in rl-zoo3; a table has neither, so they are unused here.
 
-What is searched (the parameters of docs/algorithms.md; every range on a log scale unless said otherwise):
+What is searched (every range on a log scale unless said otherwise; the parameters: docs/algorithms.md):
 
 - every learner with a learning rate: beta (``learning_rate``) in [0.05, 1], and gamma, sampled as
   ``1 - gamma`` in [1e-4, 0.2] (as rl-zoo3 does for its own algorithms);
