@@ -33,6 +33,13 @@ def test_the_environment_table_is_the_recommendations():
                                  f"{recommendation.n_timesteps:,} steps"), env_id
 
 
+def test_the_defaults_table_is_the_committed_report_s():
+    report = (REPO / "benchmarks" / "results" / "defaults" / "report.md").read_text()
+    table = [line for line in report.splitlines() if line.startswith("|")]
+    shown = [line for line in _block(README.read_text(), "defaults-table").splitlines() if line.startswith("|")]
+    assert table and shown == table
+
+
 def test_the_readme_links_the_project_documents():
     text = README.read_text()
     for document in DOCUMENTS:
