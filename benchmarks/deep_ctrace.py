@@ -113,16 +113,18 @@ def hyperparameters(label: str, budget: int) -> dict[str, Any]:
 
 
 def make_keys(scale: str) -> list[dict[str, Any]]:
-    """The run keys of ``scale``, in the order they run."""
+    """The run keys of ``scale``, in the order they run: block by block of the grid, and within a
+    block seed by seed (every learner and cell of seed 0, then of seed 1, ...)."""
     config = SCALES[scale]
     keys = []
     for domain, learners, seeds in config["grid"]:
-        steps = config["steps"][domain]
+        steps, block = config["steps"][domain], []
         cells = noise_settings(config["noise_levels"]) if domain == NOISY_CARTPOLE else [{}]
         for algorithm, label, extra in learners:
             kwargs = {**hyperparameters(label, steps), **extra}
             settings = [{"steps": steps, "hyper": label, "kwargs": kwargs, "env": cell} for cell in cells]
-            keys += make_grid([algorithm], [domain], seeds, settings)
+            block += make_grid([algorithm], [domain], seeds, settings)
+        keys += sorted(block, key=lambda key: key["seed"])  # seed by seed: a stop leaves every cell with runs
     return keys
 
 
