@@ -217,9 +217,9 @@ def _zip(path: str) -> str:
 
 # --------------------------------------------------------------------------- enjoy
 def load_model(path: str, algo: str | None) -> Any:
-    """Load a saved model; the algorithm is read from the file for ours, else given by ``algo``."""
-    from stable_baselines3.common.save_util import load_from_zip_file
-
+    """Load a saved model; the algorithm is read from the file for ours (without unpickling
+    anything: :func:`~sb3_traces.common.saved_by.read_saved_by`), else given by ``algo``."""
+    from sb3_traces.common.saved_by import read_saved_by
     from sb3_traces.registry import DEEP_TRACE_ALGOS, TABULAR_ALGOS
 
     file = Path(path)
@@ -230,8 +230,10 @@ def load_model(path: str, algo: str | None) -> Any:
     if algo is not None:
         algorithm = resolve_algorithm(algo)
     else:
-        data, _, _ = load_from_zip_file(file, load_data=True)
-        saved_by = (data or {}).get("algorithm_name")
+        try:
+            saved_by, _ = read_saved_by(file)
+        except ValueError as error:
+            raise UserError(str(error)) from None
         by_class_name = {cls.__name__: cls for cls in (*TABULAR_ALGOS.values(), *DEEP_TRACE_ALGOS.values())}
         if saved_by not in by_class_name:
             from sb3_traces.registry import ALGOS

@@ -14,9 +14,10 @@ import zipfile
 from typing import Any
 
 
-def check_saved_by(cls: type, path: Any) -> None:
-    """Raise a ValueError saying which algorithm saved ``path`` (its ``algorithm_name``, or none:
-    not from sb3_traces) unless it is ``cls``; nothing is unpickled. A file object is rewound."""
+def read_saved_by(path: Any) -> tuple[str | None, dict[str, Any]]:
+    """``(algorithm_name or None, the data entry's JSON)`` of the model file ``path`` (a path, with
+    or without ``.zip`` as SB3's ``open_path`` takes it, or a file object, which is rewound);
+    nothing is unpickled. A ValueError says so if ``path`` is not a saved model."""
     file = path
     if isinstance(path, (str, pathlib.Path)):  # SB3's open_path: the path as given, else with .zip
         file = pathlib.Path(path)
@@ -34,6 +35,13 @@ def check_saved_by(cls: type, path: Any) -> None:
             path.seek(0)
     data = data if isinstance(data, dict) else {}
     saved_by = data.get("algorithm_name") if isinstance(data.get("algorithm_name"), str) else None
+    return saved_by, data
+
+
+def check_saved_by(cls: type, path: Any) -> None:
+    """Raise a ValueError saying which algorithm saved ``path`` (its ``algorithm_name``, or none:
+    not from sb3_traces) unless it is ``cls``; nothing is unpickled (:func:`read_saved_by`)."""
+    saved_by, data = read_saved_by(path)
     if saved_by != cls.__name__:
         policy = data.get("policy_class")  # only the JSON summary SB3 writes beside the pickle
         policy = policy.get("__module__", "?") if isinstance(policy, dict) else policy

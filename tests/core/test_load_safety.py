@@ -1,4 +1,6 @@
-"""Loading a model checks its algorithm from the archive's plain JSON before anything is unpickled."""
+"""Loading a model checks its algorithm from the archive's plain JSON before anything is unpickled:
+the tabular and deep learners' ``load`` and ``sb3-traces enjoy`` alike (one check,
+``sb3_traces/common/saved_by.py``)."""
 
 import base64
 import io
@@ -8,7 +10,8 @@ import zipfile
 import cloudpickle
 import pytest
 
-from sb3_traces import CTrace, QLearning
+from sb3_traces import CTrace, CTraceDQN, PTraceDQN, QLearning
+from sb3_traces.cli import main as cli_main
 from tests.core.tiny_envs import TwoStepMDP
 
 
@@ -22,11 +25,14 @@ class _Payload:
         return open, (self.marker, "w")
 
 
-def _with_payload(source, target, marker):
-    """Copy the model archive ``source`` to ``target`` with a pickled ``_Payload`` in its data."""
+def _with_payload(source, target, marker, anonymous=False):
+    """Copy the model archive ``source`` to ``target`` with a pickled ``_Payload`` in its data
+    (``anonymous``: and without the ``algorithm_name`` our learners record, as another library's)."""
     with zipfile.ZipFile(source) as archive:
         entries = {name: archive.read(name) for name in archive.namelist()}
     data = json.loads(entries["data"])
+    if anonymous:
+        del data["algorithm_name"]
     data["payload"] = {":type:": "<class '_Payload'>",
                        ":serialized:": base64.b64encode(cloudpickle.dumps(_Payload(marker))).decode()}
     entries["data"] = json.dumps(data).encode()
@@ -70,3 +76,25 @@ def test_a_file_that_is_not_a_model_says_so(tmp_path):
         archive.writestr("data", "{not json")
     with pytest.raises(ValueError, match="not JSON"):
         CTrace.load(tmp_path / "odd.zip")
+
+
+def test_a_deep_learner_refuses_another_algorithms_file_before_unpickling(tmp_path):
+    CTraceDQN("MlpPolicy", "CartPole-v1", device="cpu").save(tmp_path / "plain")
+    marker = tmp_path / "code-ran"
+    _with_payload(tmp_path / "plain.zip", tmp_path / "hostile.zip", marker)
+    with pytest.raises(ValueError, match="saved by CTraceDQN, not by PTraceDQN: load it with CTraceDQN.load"):
+        PTraceDQN.load(tmp_path / "hostile.zip")
+    assert not marker.exists()
+
+
+def test_enjoy_reads_the_algorithm_without_unpickling(tmp_path, capsys):
+    """A file that records no algorithm of ours: enjoy asks for --algo, and no pickle has run."""
+    CTrace(TwoStepMDP(), seed=0).save(tmp_path / "plain")
+    marker = tmp_path / "code-ran"
+    _with_payload(tmp_path / "plain.zip", tmp_path / "foreign.zip", marker, anonymous=True)
+    assert cli_main(["enjoy", str(tmp_path / "foreign.zip"), "NonMarkov-v0"]) == 2
+    assert "pass --algo" in capsys.readouterr().err
+    assert not marker.exists()
+    (tmp_path / "notes.zip").write_text("not a zip archive")
+    assert cli_main(["enjoy", str(tmp_path / "notes.zip"), "NonMarkov-v0"]) == 2
+    assert "not a saved model (not a zip archive)" in capsys.readouterr().err
