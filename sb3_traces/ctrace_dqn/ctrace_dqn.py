@@ -14,6 +14,7 @@ from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.dqn.policies import CnnPolicy, DQNPolicy, MlpPolicy
 from torch.nn import functional as F
 
+from sb3_traces.common.docstrings import complete_parameters, constructor_parameters, parameter_texts
 from sb3_traces.common.saved_by import check_saved_by
 from sb3_traces.ctrace_dqn.segment_buffer import SegmentReplayBuffer, SegmentSamples, check_horizon
 
@@ -35,14 +36,24 @@ class CTraceDQN(DQN):
     ``horizon=1`` this is DQN exactly. Experimentation insensitive like the tabular rule: an
     exploratory action never feeds a return taken before it.
 
+    Paper: https://dl.acm.org/doi/10.5555/3091696.3091749 (Sec. 4; the rule with a network is ours:
+    ``docs/deep_ctrace.md``)
+
     Usage::
 
         from sb3_traces import CTraceDQN
         model = CTraceDQN("MlpPolicy", "CartPole-v1", tensorboard_log="runs", verbose=1).learn(50_000)
 
-    Parameters are DQN's (``n_steps`` and ``optimize_memory_usage`` excepted: segments replace
-    n-step returns and need every step's next observation), plus:
+    DQN's ``n_steps`` and ``optimize_memory_usage`` are not taken: segments replace n-step returns
+    and need every step's next observation. The parameters this class does not document itself are
+    DQN's, with SB3's text (appended by ``__init_subclass__``).
 
+    :param replay_buffer_class: a :class:`~sb3_traces.ctrace_dqn.segment_buffer.SegmentReplayBuffer`
+        subclass, or None (default) for that class (it stores the policy-action flags and samples
+        segments)
+    :param replay_buffer_kwargs: keyword arguments of the buffer (``gamma`` and ``horizon`` are set
+        from this model's)
+    :param gamma: the discount of the returns and of the bootstrap at the cut
     :param horizon: the longest segment in steps; None (default) for unbounded segments, as the
         tabular C-Trace
     :param cut_rule: where the policy actions are judged. ``"acting"`` (default): the action was
@@ -56,6 +67,12 @@ class CTraceDQN(DQN):
     replay_buffer: SegmentReplayBuffer
     #: False: P-Trace's pure returns (a segment counts only if it ends with a termination)
     bootstraps: ClassVar[bool] = True
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        """Append the ``:param:`` entries a subclass's docstring leaves out: this class's, then DQN's."""
+        super().__init_subclass__(**kwargs)
+        if cls.__doc__ is not None:
+            cls.__doc__ = complete_parameters(cls.__doc__, constructor_parameters(cls), _parameter_texts())
 
     def __init__(
         self,
@@ -200,3 +217,11 @@ class CTraceDQN(DQN):
         before anything in it is unpickled (:func:`~sb3_traces.common.saved_by.check_saved_by`)."""
         check_saved_by(cls, path)
         return super().load(path, env=env, device=device, **kwargs)
+
+
+def _parameter_texts() -> dict[str, str]:
+    """Every constructor parameter's ``:param:`` text: CTraceDQN's own where it has one, else DQN's."""
+    return {**parameter_texts(DQN.__doc__), **parameter_texts(CTraceDQN.__doc__)}
+
+
+CTraceDQN.__doc__ = complete_parameters(CTraceDQN.__doc__, constructor_parameters(CTraceDQN), _parameter_texts())

@@ -19,7 +19,12 @@ class PTraceDQN(CTraceDQN):
     ends it or the episode is truncated, a sampled step whose segment ends any other way than by
     a termination (a non-policy action, a truncation, the newest stored step) has weight 0 in the
     loss; no bootstrap is ever used, so there is no ``horizon``. For trial-based tasks: on a
-    continuing one nothing is learnt. Parameters are those of :class:`CTraceDQN`.
+    continuing one nothing is learnt.
+
+    Paper: https://dl.acm.org/doi/10.5555/3091696.3091749 (Fig. 1; with a network: ours,
+    ``docs/deep_ctrace.md``)
+
+    :param horizon: must stay None (a horizon would cut a return without a bootstrap)
     """
 
     bootstraps: ClassVar[bool] = False

@@ -141,3 +141,19 @@ def test_segment_buffer_refuses_memory_optimisation():
     with pytest.raises(ValueError, match="optimize_memory_usage=False"):
         SegmentReplayBuffer(10, spaces.Box(-1, 1, (1,)), spaces.Discrete(2), optimize_memory_usage=True,
                             handle_timeout_termination=False)
+
+
+@pytest.mark.parametrize("algorithm", [CTraceDQN, PTraceDQN])
+def test_docstring_names_every_constructor_parameter_once(algorithm):
+    """As the tabular learners': ``help(CTraceDQN)`` lists every parameter, DQN's shared ones with
+    SB3's own text (written once), and names the paper."""
+    import inspect
+    import re
+
+    documented = re.findall(r"^:param (\w+):", inspect.getdoc(algorithm), flags=re.MULTILINE)
+    taken = list(inspect.signature(algorithm.__init__).parameters)[1:]
+    assert [name for name in taken if name not in documented] == []
+    assert len(documented) == len(set(documented))
+    assert "Paper:" in algorithm.__doc__
+    assert ":param buffer_size: size of the replay buffer" in algorithm.__doc__  # DQN's text
+    assert "cut_rule: where the policy actions are judged" in algorithm.__doc__  # CTraceDQN's own
