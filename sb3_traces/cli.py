@@ -147,17 +147,20 @@ def train(args: argparse.Namespace) -> int:
     from stable_baselines3.common.env_util import make_vec_env
 
     from sb3_traces.callbacks import env_metric_callbacks
-    from sb3_traces.registry import TABULAR_ALGOS
-
     from sb3_traces.recommended import recommendation
+    from sb3_traces.registry import DEEP_TRACE_ALGOS, TABULAR_ALGOS
+    from sb3_traces.zoo.hyperparams import deep_settings
 
     algorithm = resolve_algorithm(args.algo)
     env_id = check_env_id(args.env)
-    recommended = recommendation(env_id)
     tabular = algorithm in TABULAR_ALGOS.values()
-    hyperparams = {**(recommended.hyperparams if tabular else {}), **parse_key_values(args.hyperparams, "--hyperparams")}
+    recommended = recommendation(env_id)
+    n_timesteps, shipped = recommended.n_timesteps, recommended.hyperparams if tabular else {}
+    if algorithm in DEEP_TRACE_ALGOS.values():  # the settings rl-zoo3 gets (DQN's tuned ones on the cart-poles)
+        n_timesteps, shipped = deep_settings(args.algo.lower(), env_id)
+    hyperparams = {**shipped, **parse_key_values(args.hyperparams, "--hyperparams")}
     if args.timesteps is None:
-        args.timesteps = recommended.n_timesteps
+        args.timesteps = n_timesteps
     if args.timesteps < 1:
         raise UserError(f"--timesteps must be a positive number of steps, got {args.timesteps}")
     if args.n_envs < 1:
@@ -496,7 +499,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("env", metavar="ENV", help="gymnasium env id, e.g. Hexapod-v0, NonMarkov-v0, NoisyCartPoleBoxes-v0")
     p.add_argument(
         "-n", "--timesteps", type=int, default=None,
-        help="environment steps to train (default: the env's recommended run, sb3_traces.recommended; else 20000)",
+        help="environment steps to train (default: the env's recommended run, sb3_traces.recommended, or for ctrace_dqn / ptrace_dqn their rl-zoo3 entry's; else 20000)",
     )
     p.add_argument("--seed", type=int, default=None, help="seed of the env and the learner (default: random)")
     p.add_argument("--tensorboard-log", metavar="DIR", default=None, help="write TensorBoard event files under DIR")
@@ -505,7 +508,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-envs", type=int, default=1, help="parallel envs (tabular: one shared table, one trace set each)")
     p.add_argument(
         "--hyperparams", nargs="+", metavar="KEY=VALUE",
-        help="constructor keywords, e.g. temperature=0.5 gamma=0.9 (over the env's recommended settings)",
+        help="constructor keywords, e.g. temperature=0.5 gamma=0.9 (over the env's recommended settings; for ctrace_dqn / ptrace_dqn over their rl-zoo3 entry's)",
     )
     p.add_argument("--policy", default="MlpPolicy", help="policy of SB3's algorithms (tabular learners use their table)")
     p.add_argument(

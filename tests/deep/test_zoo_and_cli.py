@@ -65,9 +65,10 @@ def test_one_short_optimize_trial_searches_dqns_space(tmp_path):
 @pytest.mark.parametrize("algo", sorted(DEEP_TRACE_ALGOS))
 def test_every_shipped_entry_builds_its_model(algo):
     module = importlib.import_module(module_name(algo))
-    for env_id, entry in module.hyperparams.items():
+    for env_id in module.hyperparams:
         if env_id == "default" or "/" in env_id:
             continue
+        entry = module.hyperparams[env_id]  # a fresh copy (items() would hand out the shipped dicts)
         entry.pop("n_timesteps"), entry.pop("callback")
         model = DEEP_TRACE_ALGOS[algo](env=gym.make(env_id), seed=0, device="cpu", **entry)
         assert model.batch_size == RL_ZOO_DQN_CARTPOLE["batch_size"]
@@ -82,9 +83,27 @@ def test_cli_trains_saves_and_enjoys_without_naming_the_algorithm(tmp_path, caps
     path = str(tmp_path / "model")
     assert cli_main(["train", "ctrace_dqn", "CartPole-v1", "--timesteps", "400", "--seed", "0", "--save", path,
                      "--hyperparams", "learning_starts=100", "horizon=8", "--verbose", "0"]) == 0
-    assert CTraceDQN.load(path).horizon == 8
+    model = CTraceDQN.load(path)
+    assert model.horizon == 8 and model.learning_starts == 100  # --hyperparams over the shipped settings
+    assert (model.lr_schedule(1.0), model.train_freq.frequency, model.policy.net_arch) == (2.3e-3, 256, [256, 256])
     assert cli_main(["enjoy", path + ".zip", "CartPole-v1", "--episodes", "1"]) == 0
     assert "episode 1: return" in capsys.readouterr().out
+
+
+def test_cli_runs_the_zoo_entry_and_its_length(monkeypatch):
+    """With no --timesteps, ``sb3-traces train`` runs what rl-zoo3 would: the entry's settings and
+    run length (the default entry, SB3's DQN defaults, for an env without one)."""
+    from sb3_traces.zoo.hyperparams import deep_settings
+
+    runs = []
+    monkeypatch.setattr(CTraceDQN, "learn", lambda self, total, **kwargs: runs.append((total, self.batch_size)) or self)
+    monkeypatch.setattr(CTraceDQN, "save", lambda self, path: None)
+    assert cli_main(["train", "ctrace_dqn", "CartPole-v1", "--verbose", "0", "--no-progress-bar"]) == 0
+    assert cli_main(["train", "ctrace_dqn", "MountainCar-v0", "--verbose", "0", "--no-progress-bar"]) == 0
+    assert runs == [(50_000, 64), (100_000, 32)]
+    assert deep_settings("ptrace_dqn", "sb3_traces/NonMarkov-v0") == deep_settings("ptrace_dqn", "NonMarkov-v0")
+    with pytest.raises(ValueError, match="not a deep trace learner"):
+        deep_settings("ctrace", "NonMarkov-v0")
 
 
 def test_cli_names_the_fix_for_a_bad_hyperparameter(capsys):

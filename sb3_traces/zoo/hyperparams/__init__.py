@@ -110,3 +110,18 @@ def module_name(algo: str) -> str:
     """The ``--conf-file`` value for ``algo``, e.g. ``"sb3_traces.zoo.hyperparams.ctrace"``."""
     _check_algorithm(algo, deep_too=True)
     return f"{__name__}.{algo}"
+
+
+def deep_settings(algo: str, env_id: str) -> tuple[int, dict[str, Any]]:
+    """``(run length, constructor keywords)`` shipped for the deep trace learner ``algo`` on
+    ``env_id``: its rl-zoo3 entry (``"default"`` for an env it has none for) without the policy and
+    callbacks, so ``sb3-traces train`` runs what the zoo runs."""
+    import importlib
+
+    if algo not in DEEP_MODULES:
+        raise ValueError(f"{algo!r} is not a deep trace learner; known: {', '.join(DEEP_MODULES)}")
+    table = importlib.import_module(module_name(algo)).hyperparams
+    entry = table.get(env_id) or table["default"]
+    for key in ("policy", "callback"):
+        entry.pop(key, None)
+    return entry.pop("n_timesteps"), entry
