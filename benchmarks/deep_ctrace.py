@@ -61,7 +61,8 @@ PTRACE_SB3, PTRACE_ZOO = ("ptrace_dqn", "sb3", {}), ("ptrace_dqn", "zoo", {})
 MAIN = (DQN_SB3, CTRACE_SB3, DQN_ZOO, CTRACE_ZOO)
 
 #: per scale: budgets, and per domain the learners and seeds; the paper scale's grid is ordered so
-#: that the must-show (CartPole-v1) runs first
+#: that the must-show (CartPole-v1) runs first, and the noisy cells (none run yet when the CPU got
+#: scarce) before the hexapod's last seeds
 SCALES: dict[str, dict[str, Any]] = {
     "quick": {
         "steps": {CARTPOLE: 3_000, NOISY_CARTPOLE: 3_000, NONMARKOV: 1_000, HEXAPOD: 2_000},
@@ -79,8 +80,8 @@ SCALES: dict[str, dict[str, Any]] = {
             (CARTPOLE, MAIN, range(10)),
             (CARTPOLE, [CTRACE_ZOO_JUDGED, PTRACE_ZOO], range(5)),
             (NONMARKOV, [*MAIN, PTRACE_SB3, PTRACE_ZOO], range(10)),
-            (HEXAPOD, MAIN, range(10)),
             (NOISY_CARTPOLE, MAIN, range(5)),
+            (HEXAPOD, MAIN, range(10)),
         ],
         "noise_levels": NOISE_LEVELS,
     },
