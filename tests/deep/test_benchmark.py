@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from benchmarks import deep_ctrace
+from benchmarks import deep_ctrace, deep_ctrace_report
 from benchmarks.deep_ctrace import CARTPOLE, CTRACE_SB3, DQN_SB3, HEXAPOD, NOISY_CARTPOLE, NONMARKOV, PTRACE_SB3
 from benchmarks.experiment_cli import SweepOptions
 
@@ -40,6 +40,9 @@ def test_tiny_grid_end_to_end(tmp_path, tiny_scale):
     nonmarkov = [r["result"] for r in records if r["key"]["domain"] == NONMARKOV]
     assert all(len(r["greedy_policy"]) == 4 and len(r["curve"]) == 1 for r in nonmarkov)
     assert deep_ctrace.run("quick", tmp_path, serial) == records  # resumed: nothing rerun
+    (tmp_path / "report.md").unlink()
+    deep_ctrace_report.main(["--scale", "quick", "--out", str(tmp_path)])  # the report again from the records alone
+    assert (tmp_path / "report.md").read_text() == report
 
 
 def test_binned_curve_means_the_episodes_ending_in_each_bin():
@@ -55,3 +58,12 @@ def test_level_zero_runs_once():
 def test_paper_grid_runs_the_must_show_first_and_fits_its_keys():
     keys = deep_ctrace.make_keys("paper")
     assert {k["domain"] for k in keys[:40]} == {CARTPOLE} and len({json.dumps(k, sort_keys=True) for k in keys}) == len(keys)
+
+
+def test_each_block_runs_seed_by_seed():
+    """A sweep stopped at its budget leaves every noisy cell and learner with the same seeds."""
+    noisy = [k for k in deep_ctrace.make_keys("paper") if k["domain"] == NOISY_CARTPOLE]
+    cells = len(deep_ctrace.noise_settings(deep_ctrace.NOISE_LEVELS)) * len(deep_ctrace.MAIN)
+    assert [k["seed"] for k in noisy] == sorted(k["seed"] for k in noisy)
+    first = {(k["algorithm"], k["settings"]["hyper"], json.dumps(k["settings"]["env"])) for k in noisy[:cells]}
+    assert len(first) == cells == 20 and {k["seed"] for k in noisy[:cells]} == {0}
