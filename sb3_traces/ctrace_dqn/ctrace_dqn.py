@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import Any, ClassVar, TypeVar
 
+import gymnasium as gym
 import numpy as np
 import torch as th
 from gymnasium import spaces
@@ -214,8 +215,11 @@ class CTraceDQN(DQN):
     @classmethod
     def load(cls: type[SelfCTraceDQN], path: Any, env: GymEnv | None = None, device: th.device | str = "auto", **kwargs: Any) -> SelfCTraceDQN:
         """SB3's ``load``, refusing a file saved by a different algorithm (with a message saying which)
-        before anything in it is unpickled (:func:`~sb3_traces.common.saved_by.check_saved_by`)."""
+        before anything in it is unpickled (:func:`~sb3_traces.common.saved_by.check_saved_by`);
+        ``env`` may be an env id, as in the constructor and the tabular learners' ``load``."""
         check_saved_by(cls, path)
+        if isinstance(env, str):  # SB3's load needs an Env
+            env = gym.make(env)
         return super().load(path, env=env, device=device, **kwargs)
 
 

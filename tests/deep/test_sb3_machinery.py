@@ -57,6 +57,8 @@ def test_save_load_round_trip(tmp_path, algorithm):
     np.testing.assert_array_equal(loaded.replay_buffer.policy_actions, model.replay_buffer.policy_actions)
     loaded.learn(300, reset_num_timesteps=False)
     assert loaded.num_timesteps == 900
+    by_id = algorithm.load(tmp_path / "model", env="CartPole-v1")  # an env id, as the constructor takes
+    assert by_id.get_env().observation_space == model.observation_space
 
 
 def test_load_refuses_another_algorithms_file(tmp_path):
