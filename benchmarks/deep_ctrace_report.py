@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.deep_ctrace import CARTPOLE, HEXAPOD, NOISY_CARTPOLE, NONMARKOV
+from benchmarks.deep_ctrace import CARTPOLE, HEXAPOD, NOISE_MODELS, NOISY_CARTPOLE, NONMARKOV
 from benchmarks.markdown import markdown_table
 from benchmarks.stats import difference_ci, format_ci, mean_ci, verdict
 
@@ -22,6 +22,8 @@ from benchmarks.stats import difference_ci, format_ci, mean_ci, verdict
 DISCUSSION = Path(__file__).with_name("deep_ctrace_discussion.md")
 CLASS_NAMES = {"dqn": "DQN", "ctrace_dqn": "CTraceDQN", "ptrace_dqn": "PTraceDQN"}
 HYPER_NAMES = {"sb3": "SB3 defaults", "zoo": "rl-zoo3 CartPole"}
+#: the model the noiseless cell is filed under (level 0 is one env, run once)
+NOISE_MODELS_AT_ZERO = NOISE_MODELS[0]
 MEASURE_NAMES = {
     CARTPOLE: ("greedy return (20 episodes)", "on-line return"),
     NOISY_CARTPOLE: ("greedy return (20 episodes)", "on-line return"),
@@ -101,6 +103,49 @@ def difference_table(groups: dict[tuple, list[dict[str, Any]]], domain: str, dig
     greedy_name, online_name = MEASURE_NAMES[domain]
     header = ([] if next(iter(groups))[0] is None else ["noise model", "level"]) + ["difference (Welch 95 %)", greedy_name, online_name]
     return markdown_table(header, differences(groups, digits))
+
+
+def pooled_noise_rows(records: list[dict[str, Any]], digits: int) -> list[list[Any]]:
+    """Per settings, the trace learners against DQN over every noisy cell at once (level > 0),
+    paired by cell and seed: the mean difference and, for each learner, the greedy return the
+    noise cost it (level 0 minus the noisy cell, same seed); Student-t intervals over the pairs."""
+    by_run = {(learner(r["key"]), cell(r["key"]), r["key"]["seed"]): r["result"] for r in records
+              if r["key"]["domain"] == NOISY_CARTPOLE}
+    rows = []
+    for name in dict.fromkeys(n for n, _, _ in by_run):
+        if name.startswith("DQN"):
+            continue
+        settings = name[name.index("(") + 1:].split(",")[0].rstrip(")")
+        baseline = f"DQN ({settings})"
+        pairs = [(where, seed) for n, where, seed in by_run if n == name and where[1] > 0
+                 and (baseline, where, seed) in by_run
+                 and all((who, (NOISE_MODELS_AT_ZERO, 0.0), seed) in by_run for who in (name, baseline))]
+        if len(pairs) < 2:
+            continue
+
+        def values(who: str, measure: str) -> np.ndarray:
+            return np.array([by_run[(who, where, seed)][measure] for where, seed in pairs])
+
+        def lost(who: str) -> np.ndarray:
+            zero = np.array([by_run[(who, (NOISE_MODELS_AT_ZERO, 0.0), seed)]["greedy_mean"] for _, seed in pairs])
+            return zero - values(who, "greedy_mean")
+
+        row = [f"{name} − {baseline}", len(pairs)]
+        for difference in (values(name, "greedy_mean") - values(baseline, "greedy_mean"),
+                           values(name, "online_mean") - values(baseline, "online_mean"),
+                           lost(name) - lost(baseline)):
+            mean, half = mean_ci(difference)
+            row.append(f"{mean:+.{digits}f} ± {half:.{digits}f} ({verdict(mean, half)})")
+        row += [format_ci(lost(baseline), digits), format_ci(lost(name), digits)]
+        rows.append(row)
+    return rows
+
+
+def pooled_noise_table(records: list[dict[str, Any]], digits: int) -> str:
+    header = ["paired difference over the noisy cells", "pairs (cell, seed)", "greedy return", "on-line return",
+              "greedy return lost to noise", "lost to noise: DQN", "lost to noise: trace learner"]
+    rows = pooled_noise_rows(records, digits)
+    return markdown_table(header, rows) if rows else ""
 
 
 # --------------------------------------------------------------------------- figures
@@ -209,6 +254,12 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
                   "gives each row's count).", "", measure_table(groups, domain, digits), "",
                   difference_table(groups, domain, digits), ""]
         if domain == NOISY_CARTPOLE:
+            pooled = pooled_noise_table(records, digits)
+            if pooled:
+                lines += ["Over every noisy cell at once (4 and 8 %, both models), paired by cell and seed "
+                          "(ours: the cells have few seeds each). 'Lost to noise': the noiseless run's greedy "
+                          "return minus the noisy cell's, same seed; its difference says whether noise costs "
+                          "the trace learner less (negative) than DQN.", "", pooled, ""]
             write_noise_figure(groups, out / "noisy_cartpole_noise.png")
             lines += ["![greedy return against noise](noisy_cartpole_noise.png)", ""]
             top_level = max(where[1] for where, _ in groups)

@@ -67,3 +67,25 @@ def test_each_block_runs_seed_by_seed():
     assert [k["seed"] for k in noisy] == sorted(k["seed"] for k in noisy)
     first = {(k["algorithm"], k["settings"]["hyper"], json.dumps(k["settings"]["env"])) for k in noisy[:cells]}
     assert len(first) == cells == 20 and {k["seed"] for k in noisy[:cells]} == {0}
+
+
+def test_pooled_noise_rows_pair_cells_and_seeds():
+    """Hand-made records: DQN loses 300 of its noiseless 500 in every noisy run, CTraceDQN 100 of
+    its 500; the row pairs the 2 noisy cells x 2 seeds and says so."""
+    from benchmarks.deep_ctrace_report import pooled_noise_rows
+
+    def record(algorithm, level, model, seed, greedy):
+        env = {"noise_model": model, "noise_level": level}
+        key = {"algorithm": algorithm, "domain": NOISY_CARTPOLE, "seed": seed,
+               "settings": {"steps": 10, "hyper": "zoo", "kwargs": {}, "env": env}}
+        return {"key": key, "result": {"greedy_mean": greedy, "online_mean": greedy / 2}}
+
+    records = []
+    for seed in (0, 1):
+        for algorithm, noisy in (("dqn", 200.0 + seed), ("ctrace_dqn", 400.0 - seed)):
+            records.append(record(algorithm, 0.0, "proportional", seed, 500.0))
+            records += [record(algorithm, 0.08, model, seed, noisy) for model in ("proportional", "normalised")]
+    (row,) = pooled_noise_rows(records, digits=1)
+    assert row[:2] == ["CTraceDQN (rl-zoo3 CartPole) − DQN (rl-zoo3 CartPole)", 4]
+    assert row[2].startswith("+199.0 ± ") and row[3].startswith("+99.5 ± ") and row[4].startswith("-199.0 ± ")
+    assert row[5].startswith("299.5 ± ") and row[6].startswith("100.5 ± ")
