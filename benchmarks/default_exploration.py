@@ -47,6 +47,7 @@ LEARNERS: dict[str, dict[str, Any]] = {
     "q_lambda": {"tasks": tuple(TASKS), "hyper": {"learning_rate": 0.1}},
 }
 RATIOS = (0.01, 0.02, 0.03, 0.05, 0.1, 0.2)
+Q_INIT_VARIANTS = (310.0, 620.0)
 #: each scale is a list of blocks; "declared" = each task at the discount it declares. The paper
 #: scale: every learner at the declared discounts (the rule's data), and the two learners the
 #: paper compares on the hexapod at three discounts (the sensitivity behind the declared ones)
@@ -56,7 +57,11 @@ SCALES = {
     "paper": [{"ratios": RATIOS, "gammas": "declared", "seeds": range(5), "learners": tuple(LEARNERS),
                "steps_fraction": 1.0},
               {"ratios": (0.05, 0.1, 0.2), "gammas": (0.9, 0.95, 0.99), "seeds": range(5),
-               "learners": ("ctrace", "qlearning"), "steps_fraction": 1.0}],
+               "learners": ("ctrace", "qlearning"), "steps_fraction": 1.0},
+              # the start's sensitivity on the hexapod: fixed starts at 0.5 and 1 times the gait's
+              # discounted reward (62 / (1 - 0.9)), at each learner's default ratio
+              {"ratios": "default", "gammas": "declared", "seeds": range(5), "learners": ("ctrace", "qlearning"),
+               "tasks": ("Hexapod-v0",), "q_inits": Q_INIT_VARIANTS, "steps_fraction": 1.0}],
 }
 
 
@@ -104,21 +109,39 @@ def keys(blocks: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return list(grid.values())
 
 
+def default_ratio(name: str) -> float:
+    from sb3_traces.registry import ALGOS
+
+    return ALGOS[name].default_relative_temperature
+
+
 def block_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
     grid = []
     for name in config["learners"]:
-        for task in LEARNERS[name]["tasks"]:
+        base = LEARNERS[name].get("hyper", {})
+        hypers = [{**base, "q_init": q} for q in config["q_inits"]] if "q_inits" in config else [base]
+        ratios = (default_ratio(name),) if config["ratios"] == "default" else config["ratios"]
+        for task in config.get("tasks", LEARNERS[name]["tasks"]):
             gammas = (TASKS[task]["discount"],) if config["gammas"] == "declared" else config["gammas"]
-            cells = [{"relative_temperature": r, "gamma": g, "hyper": LEARNERS[name].get("hyper", {}),
+            cells = [{"relative_temperature": r, "gamma": g, "hyper": hyper,
                       "steps": int(TASKS[task]["steps"] * config["steps_fraction"])}
-                     for r in config["ratios"] for g in gammas]
+                     for r in ratios for g in gammas for hyper in hypers]
             grid += make_grid([name], [task], config["seeds"], cells)
     return grid
 
 
-def successes(records: list[dict[str, Any]], name: str, task: str, ratio: float, gamma: float) -> tuple[int, int]:
-    cell = [r["result"]["score"] for r in records if r["key"]["algorithm"] == name and r["key"]["domain"] == task
-            and r["key"]["settings"]["relative_temperature"] == ratio and r["key"]["settings"]["gamma"] == gamma]
+def scores(records: list[dict[str, Any]], name: str, task: str, ratio: float, gamma: float,
+           hyper: dict[str, Any] | None = None) -> list[float]:
+    """The cell's scores; ``hyper`` None: the learner's own settings (no q_init variant)."""
+    hyper = LEARNERS[name].get("hyper", {}) if hyper is None else hyper
+    return [r["result"]["score"] for r in records if r["key"]["algorithm"] == name and r["key"]["domain"] == task
+            and r["key"]["settings"]["relative_temperature"] == ratio and r["key"]["settings"]["gamma"] == gamma
+            and r["key"]["settings"]["hyper"] == hyper]
+
+
+def successes(records: list[dict[str, Any]], name: str, task: str, ratio: float, gamma: float,
+              hyper: dict[str, Any] | None = None) -> tuple[int, int]:
+    cell = scores(records, name, task, ratio, gamma, hyper)
     return sum(score >= TASKS[task]["success"] for score in cell), len(cell)
 
 
@@ -147,6 +170,18 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
                 declared = " (declared)" if gamma == TASKS[task]["discount"] else ""
                 rows.append([name, task, f"{gamma}{declared}", *[f"{k}/{n}" if n else "-" for k, n in counts]])
     chosen = chosen_ratios(records)
+    start_rows = []
+    task = "Hexapod-v0"
+    gamma = TASKS[task]["discount"]
+    for name in ("ctrace", "qlearning"):
+        ratio = default_ratio(name)
+        starts = [("'optimistic' (the default)", None), *[(f"{q:g}", {**LEARNERS[name].get("hyper", {}), "q_init": q})
+                                                       for q in Q_INIT_VARIANTS]]
+        for label, hyper in starts:
+            cell = scores(records, name, task, ratio, gamma, hyper)
+            if cell:
+                k, n = successes(records, name, task, ratio, gamma, hyper)
+                start_rows.append([name, label, f"{k}/{n}", " / ".join(f"{x:.2f}" for x in cell)])
     lines = [
         f"# The default exploration: relative temperature and discount ({scale} scale)",
         "",
@@ -161,6 +196,11 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
         markdown_table(["learner", "default relative_temperature", "successes"],
                        [[n, f"{ratio:g}", total] for n, (ratio, total) in chosen.items()]),
         "",
+        *(["## The start's sensitivity on the hexapod", "",
+            "At each learner's default ratio and the declared discount: the optimistic bound (about 1,800-2,000 here: "
+            "max(0, r_max) / (1 - gamma) with single steps of up to ~200 mickeys) against fixed starts at 0.5 and 1 "
+            "times the gait's discounted reward (62 / (1 - 0.9) = 620). Greedy / gait per seed.", "",
+            markdown_table(["learner", "q_init", "runs >= 0.8", "scores"], start_rows), ""] if start_rows else []),
         f"Command: `python -m benchmarks.default_exploration --scale {scale}`; raw results: `results.jsonl`.",
         "",
     ]
