@@ -34,11 +34,14 @@ class SweepOptions:
     workers: int = 2
     ray_address: str | None = None
     progress_bar: bool = True
+    #: run nothing: the reports are written from the runs already in the results files
+    report_only: bool = False
 
     def run(self, run_function: Callable, keys: list[dict[str, Any]], results_path: Path, description: str):
         return run_sweep(
             run_function, keys, results_path, backend=self.backend, max_workers=self.workers,
             ray_address=self.ray_address, progress_bar=self.progress_bar, description=description,
+            run_missing=not self.report_only,
         )
 
 
@@ -60,9 +63,12 @@ def parse_arguments(experiment: str, argv: list[str] | None = None, description:
     parser.add_argument("--workers", type=int, default=2, help="local worker processes")
     parser.add_argument("--ray-address", default=None, help='Ray cluster ("auto" joins a running one)')
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    parser.add_argument("--report-only", action="store_true",
+                        help="run nothing; write the report from the runs already in the results file")
     args = parser.parse_args(argv)
     out = args.out or default_output(folder or experiment, args.scale)
-    return args.scale, out, SweepOptions(args.backend, args.workers, args.ray_address, not args.no_progress)
+    return args.scale, out, SweepOptions(args.backend, args.workers, args.ray_address, not args.no_progress,
+                                         args.report_only)
 
 
 def experiment_main(experiment: str, run: Callable, argv: list[str] | None = None) -> None:

@@ -226,9 +226,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--no-progress", action="store_true")
     parser.add_argument("--only", nargs="*", choices=("cartpole", "nonmarkov", "hexapod", "study4"), default=None,
                         help="run only these experiments (the summary covers those with results)")
+    parser.add_argument("--report-only", action="store_true",
+                        help="run nothing; write every report from the runs already in the results files")
     args = parser.parse_args(argv)
     out = args.out or (RESULTS_ROOT if args.scale == "paper" else RESULTS_ROOT / "scratch" / args.scale)
-    options = SweepOptions(args.backend, args.workers, args.ray_address, not args.no_progress)
+    options = SweepOptions(args.backend, args.workers, args.ray_address, not args.no_progress, args.report_only)
     start = time.perf_counter()
     results = {}
     for name, module in (("nonmarkov", nonmarkov), ("hexapod", hexapod), ("cartpole", cartpole)):
@@ -238,7 +240,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.only is None or "study4" in args.only:
         study4_report = step_size_study.run(
             args.scale, out / "study4", max_workers=args.workers, progress_bar=not args.no_progress, backend=args.backend,
-            ray_address=args.ray_address
+            ray_address=args.ray_address, report_only=args.report_only
         )
     write_summary(args.scale, out, results, time.perf_counter() - start, study4_report)
     print(f"wrote {out / 'REPORT.md'}")

@@ -39,7 +39,7 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
 def run(scale: str, out_dir: Path, max_workers: int = 2, progress_bar: bool = False, backend: str = "local",
-        ray_address: str | None = None) -> Path:
+        ray_address: str | None = None, report_only: bool = False) -> Path:
     """Run (or resume) the study at ``scale`` (``"quick"`` or ``"paper"``) into ``out_dir`` and write
     its report, figures and results file there.
 
@@ -50,6 +50,7 @@ def run(scale: str, out_dir: Path, max_workers: int = 2, progress_bar: bool = Fa
     :param progress_bar: show the sweep's progress bar
     :param backend: ``"local"`` (a process pool) or ``"ray"``
     :param ray_address: the Ray cluster's address (``"auto"`` joins a running one)
+    :param report_only: run nothing; the report covers the runs already in the results file
     :return: the path of ``REPORT.md``
     """
     study_scale = get_scale(scale)
@@ -60,6 +61,7 @@ def run(scale: str, out_dir: Path, max_workers: int = 2, progress_bar: bool = Fa
     records = run_sweep(
         run_one, keys, out_dir / f"results_{study_scale.name}.jsonl", backend=backend, max_workers=max_workers,
         ray_address=ray_address, progress_bar=progress_bar, description=f"study 4 ({scale})",
+        run_missing=not report_only,
     )
     summaries = summarise(records)
     title = f"Study 4, {scale} scale: C-Trace vs SARSA(λ)"
@@ -78,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     scale, out, options = parse_arguments("step_size_study", argv, description=__doc__, folder="study4",
                                           aliases={"full": "paper"})
     print(run(scale, out, max_workers=options.workers, progress_bar=options.progress_bar, backend=options.backend,
-              ray_address=options.ray_address))
+              ray_address=options.ray_address, report_only=options.report_only))
     return 0
 
 

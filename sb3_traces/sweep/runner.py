@@ -34,6 +34,7 @@ def run_sweep(
     ray_init_kwargs: dict[str, Any] | None = None,
     progress_bar: bool = True,
     description: str | None = None,
+    run_missing: bool = True,
 ) -> list[dict[str, Any]]:
     """Run every key not yet in ``results_path`` and return the records of all ``keys`` (in key order).
 
@@ -46,6 +47,8 @@ def run_sweep(
     :param ray_init_kwargs: extra arguments of ``ray.init`` (e.g. ``num_cpus``)
     :param progress_bar: show a tqdm bar over runs
     :param description: the bar's label
+    :param run_missing: ``False`` runs nothing and returns the records of the keys already in the
+        file, in key order (a report from what has run)
     """
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
@@ -59,6 +62,8 @@ def run_sweep(
         raise ValueError("keys contain the same run twice; make_grid() builds a grid without repeats")
     results = ResultsFile(results_path)
     done = {record["id"]: record for record in results.read() if record["id"] in set(ids)}
+    if not run_missing:
+        return [done[i] for i in ids if i in done]
     todo = [k for k, i in zip(keys, ids) if i not in done]
     todo_ids = [i for i in ids if i not in done]
 

@@ -71,6 +71,22 @@ def test_serial_sweep_gives_known_answers_and_resumes_without_rerunning(tmp_path
     assert len(lines) == 5 and len({json.loads(line)["id"] for line in lines}) == 5
 
 
+def test_report_only_runs_nothing_and_returns_what_has_run(tmp_path):
+    path = tmp_path / "r.jsonl"
+    keys = make_grid(["a"], ["d"], range(5))
+    first = run_sweep(square_run, [keys[3], keys[1]], path, max_workers=1, progress_bar=False)
+    records = run_sweep(failing_run, keys, path, max_workers=1, progress_bar=False, run_missing=False)
+    assert records == [first[1], first[0]]  # key order, nothing run (failing_run would raise on seed 3)
+    assert len(path.read_text().splitlines()) == 2
+
+
+def test_report_only_flag_reaches_the_sweep():
+    from benchmarks.experiment_cli import parse_arguments
+
+    assert parse_arguments("nonmarkov", ["--report-only"])[2].report_only
+    assert not parse_arguments("nonmarkov", [])[2].report_only
+
+
 def test_local_pool_uses_worker_processes(tmp_path):
     keys = make_grid(["a"], ["d"], range(6))
     records = run_sweep(square_run, keys, tmp_path / "r.jsonl", max_workers=2, progress_bar=False)
