@@ -18,6 +18,7 @@ import argparse
 import math
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -225,7 +226,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--ray-address", default=None)
     parser.add_argument("--no-progress", action="store_true")
     parser.add_argument("--only", nargs="*", choices=("cartpole", "nonmarkov", "hexapod", "study4"), default=None,
-                        help="run only these experiments (the summary covers those with results)")
+                        help="run only these experiments (the summary also covers the others' runs already in their results files)")
     parser.add_argument("--report-only", action="store_true",
                         help="run nothing; write every report from the runs already in the results files")
     args = parser.parse_args(argv)
@@ -234,13 +235,15 @@ def main(argv: list[str] | None = None) -> None:
     start = time.perf_counter()
     results = {}
     for name, module in (("nonmarkov", nonmarkov), ("hexapod", hexapod), ("cartpole", cartpole)):
-        if args.only is None or name in args.only:
-            results[name] = module.run(args.scale, out / name, options)
+        selected = args.only is None or name in args.only
+        if selected or any((out / name).glob("*.jsonl")):
+            results[name] = module.run(args.scale, out / name, options if selected else replace(options, report_only=True))
     study4_report = None
-    if args.only is None or "study4" in args.only:
+    study4_selected = args.only is None or "study4" in args.only
+    if study4_selected or (out / "study4" / f"results_{args.scale}.jsonl").exists():
         study4_report = step_size_study.run(
             args.scale, out / "study4", max_workers=args.workers, progress_bar=not args.no_progress, backend=args.backend,
-            ray_address=args.ray_address, report_only=args.report_only
+            ray_address=args.ray_address, report_only=args.report_only or not study4_selected
         )
     write_summary(args.scale, out, results, time.perf_counter() - start, study4_report)
     print(f"wrote {out / 'REPORT.md'}")

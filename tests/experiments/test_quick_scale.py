@@ -179,4 +179,12 @@ def test_reproduce_quick_writes_the_summary(tmp_path):
     from benchmarks import reproduce
 
     reproduce.main(["--scale", "quick", "--out", str(tmp_path), "--workers", "1", "--no-progress"])
-    assert (tmp_path / "REPORT.md").exists()
+    report = (tmp_path / "REPORT.md").read_text()
+    assert all(f"## {n}." in report for n in (1, 2, 3, 4))
+    files = {path: path.read_bytes() for path in tmp_path.rglob("*.jsonl")}
+
+    # --only with --report-only: nothing runs, the other experiments' records still make the summary
+    reproduce.main(["--scale", "quick", "--out", str(tmp_path), "--only", "nonmarkov", "--report-only", "--no-progress"])
+    again = (tmp_path / "REPORT.md").read_text()
+    assert {path: path.read_bytes() for path in tmp_path.rglob("*.jsonl")} == files
+    assert again.splitlines()[3:] == report.splitlines()[3:]  # all but the header's date and timing
