@@ -49,8 +49,10 @@ def test_emulator_walks_exactly_like_the_simulator(bench, open_port, clock):
     assert abs(travelled[0]) > 1.0  # the sequence actually moved the body
 
 
-def test_crc_commands_accepted_and_a_bad_crc_is_flagged_and_ignored(bench, open_port):
-    url, emu = bench(crc=True)
+def test_crc_commands_accepted_and_a_bad_crc_is_flagged_and_ignored(bench, open_port, clock):
+    # the emulator's own clock: on real time a loaded machine lets the robot move between the
+    # commands, and the counter on channel 22 reads a count or two (16383 = -1) instead of 0
+    url, emu = bench(crc=True, clock=clock, noise_scale=0.0)
     port = open_port(url)
     board = MaestroBoard(port, CAL.channels, crc=True)
     board.set_pulses([6000] * 12)
