@@ -1,13 +1,11 @@
 """The report of ``benchmarks/deep_ctrace.py``: tables with 95 % intervals, differences, figures.
 
-``python -m benchmarks.deep_ctrace_report [--scale quick|paper] [--out DIR]`` rewrites ``report.md``
-and the figures from the records in ``results.jsonl`` (default: the committed paper-scale ones)
-without running anything, e.g. after a sweep stopped at its CPU budget."""
+``python -m benchmarks.deep_ctrace --scale paper --report-only`` rewrites it from the records
+alone, running nothing (as after the sweep stopped at its CPU budget)."""
 
 from __future__ import annotations
 
 import math
-import sys
 import warnings
 from pathlib import Path
 from typing import Any
@@ -277,20 +275,3 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
     (out / "report.md").write_text(text)
     return text
 
-
-def main(argv: list[str]) -> None:
-    import argparse
-
-    from benchmarks.experiment_cli import SCALES, default_output
-    from sb3_traces.sweep.results_file import ResultsFile
-
-    parser = argparse.ArgumentParser(prog="python -m benchmarks.deep_ctrace_report", description=__doc__.split("\n")[0])
-    parser.add_argument("--scale", choices=SCALES, default="paper", help="the scale the records were run at")
-    parser.add_argument("--out", type=Path, default=None, help="the folder of results.jsonl (default: the scale's)")
-    args = parser.parse_args(argv)
-    out = args.out or default_output("deep_ctrace", args.scale)
-    print(write_report(ResultsFile(out / "results.jsonl").read(), args.scale, out))
-
-
-if __name__ == "__main__":
-    main(sys.argv[1:])

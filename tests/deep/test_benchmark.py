@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from benchmarks import deep_ctrace, deep_ctrace_report
+from benchmarks import deep_ctrace
 from benchmarks.deep_ctrace import CARTPOLE, CTRACE_SB3, DQN_SB3, HEXAPOD, NOISY_CARTPOLE, NONMARKOV, PTRACE_SB3
 from benchmarks.experiment_cli import SweepOptions
 
@@ -41,7 +41,7 @@ def test_tiny_grid_end_to_end(tmp_path, tiny_scale):
     assert all(len(r["greedy_policy"]) == 4 and len(r["curve"]) == 1 for r in nonmarkov)
     assert deep_ctrace.run("quick", tmp_path, serial) == records  # resumed: nothing rerun
     (tmp_path / "report.md").unlink()
-    deep_ctrace_report.main(["--scale", "quick", "--out", str(tmp_path)])  # the report again from the records alone
+    deep_ctrace.main(["--scale", "quick", "--out", str(tmp_path), "--report-only", "--no-progress"])  # records alone
     assert (tmp_path / "report.md").read_text() == report
 
 
