@@ -2,7 +2,8 @@
 
 rl-zoo3 reads ``hyperparams`` (env id -> keywords) from a module given as ``--conf-file``; there is
 one module per algorithm (``sb3_traces.zoo.hyperparams.ctrace``, ``.qlearning``, ``.boxes``, ...),
-each built here, so nothing is written twice:
+the tabular learners' each built here, so nothing is written twice (the deep trace learners
+``ctrace_dqn`` and ``ptrace_dqn`` carry DQN's settings in their own modules):
 
 - ``ALGORITHM_DEFAULTS``: each algorithm's policy (everything else is the class's own default:
   the scale-free exploration of the Q-table learners, the env's declared discount, pole.c's
@@ -76,10 +77,15 @@ class FreshCopies(dict):
         return self[key] if key in self else default
 
 
-def _check_algorithm(algo: str) -> None:
-    if algo not in ALGORITHM_DEFAULTS:
+#: the deep trace learners, whose modules hold their own tables (DQN's settings; see ``ctrace_dqn``)
+DEEP_MODULES = ("ctrace_dqn", "ptrace_dqn")
+
+
+def _check_algorithm(algo: str, deep_too: bool = False) -> None:
+    known = [*ALGORITHM_DEFAULTS, *(DEEP_MODULES if deep_too else ())]
+    if algo not in known:
         raise ValueError(
-            f"no shipped rl-zoo3 hyper-parameters for {algo!r}; known: {', '.join(sorted(ALGORITHM_DEFAULTS))} "
+            f"no shipped rl-zoo3 hyper-parameters for {algo!r}; known: {', '.join(sorted(known))} "
             "(for another algorithm pass your own --conf-file)"
         )
 
@@ -102,5 +108,20 @@ def for_algorithm(algo: str) -> FreshCopies:
 
 def module_name(algo: str) -> str:
     """The ``--conf-file`` value for ``algo``, e.g. ``"sb3_traces.zoo.hyperparams.ctrace"``."""
-    _check_algorithm(algo)
+    _check_algorithm(algo, deep_too=True)
     return f"{__name__}.{algo}"
+
+
+def deep_settings(algo: str, env_id: str) -> tuple[int, dict[str, Any]]:
+    """``(run length, constructor keywords)`` shipped for the deep trace learner ``algo`` on
+    ``env_id``: its rl-zoo3 entry (``"default"`` for an env it has none for) without the policy and
+    callbacks, so ``sb3-traces train`` runs what the zoo runs."""
+    import importlib
+
+    if algo not in DEEP_MODULES:
+        raise ValueError(f"{algo!r} is not a deep trace learner; known: {', '.join(DEEP_MODULES)}")
+    table = importlib.import_module(module_name(algo)).hyperparams
+    entry = table.get(env_id) or table["default"]
+    for key in ("policy", "callback"):
+        entry.pop(key, None)
+    return entry.pop("n_timesteps"), entry
