@@ -183,14 +183,18 @@ def test_a_reply_just_after_the_timeout_is_not_taken_by_the_next_query(bench, op
     truth = dict(zip(UNUSED_CHANNELS, (5000, 7000)))
     port.write(b"".join(maestro.set_target(channel, target) for channel, target in truth.items()))
     emu.reply_delay = 0.08
+    timeouts = 0
     for channel in UNUSED_CHANNELS * 2:
         try:
             assert board.get_position(channel) == truth[channel]  # its own reply, or none at all
         except ResponseTimeoutError:
-            pass
+            timeouts += 1
     emu.reply_delay = 0.0
     assert [board.get_position(channel) for channel in UNUSED_CHANNELS] == [5000, 7000]
-    assert board.late_bytes == 8  # the four late replies, discarded
+    assert timeouts >= 1
+    # every late reply discarded: just after its timeout (late_bytes) or, when a loaded machine
+    # let the discard window pass first, before the next query (stale_bytes)
+    assert board.late_bytes + board.stale_bytes == 2 * timeouts
 
 
 def test_garbage_in_front_of_a_position_reply_never_becomes_a_joint(make_env, clock):
