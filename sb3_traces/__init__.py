@@ -15,6 +15,7 @@ import sb3_traces.envs.study  # noqa: F401
 import sb3_traces.hardware  # noqa: F401
 from sb3_traces.ahc import AHC
 from sb3_traces.boxes import BOXES
+from sb3_traces.boxes_sl import BoxesSammutLaw
 from sb3_traces.ctrace import CTrace
 from sb3_traces.policies import ActorCriticTablePolicy, BoxesTablePolicy, TabularQPolicy
 from sb3_traces.ptrace import PTrace
@@ -28,6 +29,7 @@ __all__ = [
     "AHC",
     "ALGOS",
     "BOXES",
+    "BoxesSammutLaw",
     "ActorCriticTablePolicy",
     "BoxesTablePolicy",
     "CTrace",

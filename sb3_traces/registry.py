@@ -7,6 +7,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 
 from sb3_traces.ahc import AHC
 from sb3_traces.boxes import BOXES
+from sb3_traces.boxes_sl import BoxesSammutLaw
 from sb3_traces.ctrace import CTrace
 from sb3_traces.ptrace import PTrace
 from sb3_traces.q_lambda import QLambda
@@ -21,6 +22,7 @@ TABULAR_ALGOS: dict[str, type[BaseAlgorithm]] = {
     "qtrace": QTrace,
     "ctrace": CTrace,
     "boxes": BOXES,
+    "boxes_sl": BoxesSammutLaw,
     "ahc": AHC,
     "sarsa_lambda": SarsaLambda,
     "q_lambda": QLambda,

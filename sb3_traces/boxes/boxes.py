@@ -18,8 +18,9 @@ class BOXES(TabularAlgorithm):
 
     It learns from trial length, not from rewards: on an environment whose rewards do not make
     "last longer" the objective (a cost per step, a success at the end, mixed-sign outcomes) it
-    raises ValueError at the first such reward instead of learning nothing. Sammut & Law's variant
-    of the paper is not public: this is the classic one.
+    raises ValueError at the first such reward instead of learning nothing. This is the classic
+    one; the paper ran Sammut & Law's variant, :class:`~sb3_traces.BoxesSammutLaw`. A box decides
+    its action once, on entry, and holds it for the visit (``sb3_traces/policies/boxes_table.py``).
 
     :param env: the environment (an id, an Env or a VecEnv); comes first
     :param policy: the policy class or alias; ``"BoxesTablePolicy"`` (life and usage per box)
@@ -74,3 +75,8 @@ class BOXES(TabularAlgorithm):
 
     def _allocate_learner_state(self, n_envs: int) -> BoxesState:
         return allocate_boxes_state(n_envs, self.policy.life.numel())
+
+    def _reset_learner_state(self) -> None:
+        """A fresh trial record, and no box holding a decision from an earlier run of trials."""
+        super()._reset_learner_state()
+        self.policy.release_decisions()

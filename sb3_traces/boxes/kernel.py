@@ -1,9 +1,9 @@
 """BOXES (Michie & Chambers 1968) as one compiled step function (ALGORITHMS.md, "Baselines").
 
 During a trial each env records, per (box, action), its decisions: their number n and the sum of
-their times t_i (steps since the trial began). **Interpretation:** a decision is made on entering a
-box (the classic's "demon" of the box chooses on entry) and again if the action changes while in it
-(a tie broken the other way); with the greedy policy fixed during a trial that is once per entry.
+their times t_i (steps since the trial began). A decision is made on entering a box (the classic's
+"demon" of the box chooses on entry) and held for the visit (``policies/boxes_table.py``), so it is
+counted once per entry; the step releases the held decision when the state leaves the box.
 At a failure (``terminated``) after T_f steps, for every box and action::
 
     L <- dk L + sum_i (T_f - t_i),  U <- dk U + n     (n = 0 for the ones not used: decay only)
@@ -28,7 +28,7 @@ import numpy as np
 
 from sb3_traces.common.memory import check_allocation
 from sb3_traces.common.traces import CONTINUING, TERMINATED
-from sb3_traces.policies.boxes_table import DK
+from sb3_traces.policies.boxes_table import DK, boxes_release
 from sb3_traces.sarsa_lambda.eligibility import eligibility_list
 
 BoxesState = namedtuple(
@@ -130,7 +130,7 @@ def boxes_step(table, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
     """
     boxes_check_reward(tr, e, r, outcome)
     pair = s * table.life.shape[1] + a
-    if pair != tr.last_pair[e]:  # entering a box (or changing action in it): a decision at t = clock
+    if pair != tr.last_pair[e]:  # entering a box: a decision at t = clock
         eligibility_list(tr, e, pair)
         tr.n_decisions[e, pair] += 1.0
         tr.time_sum[e, pair] += tr.clock[e]
@@ -141,4 +141,5 @@ def boxes_step(table, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
         updates = boxes_learn_from_failure(table, tr, e)
     if outcome != CONTINUING:
         boxes_end_trial(tr, e)
+    boxes_release(table, s, outcome, s_next)
     return updates

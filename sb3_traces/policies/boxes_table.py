@@ -1,4 +1,14 @@
-"""The BOXES policy: life and usage statistics per box and action (Michie & Chambers 1968)."""
+"""The BOXES policy: life and usage statistics per box and action (Michie & Chambers 1968), and
+the decision each box holds while the cart stays in it.
+
+A box decides its action once, on entry, and holds it for the whole visit (each box's "demon"
+decides when the state enters it). The values change only at the end of a trial, so only a tie
+(a box never tried) could change the action inside a visit; the held decision keeps the tie-break
+drawn on entry. ``held[s]`` is the action box ``s`` holds, -1 when none: ``boxes_act`` sets it on
+entry (when it breaks a tie), and the learner's step releases it when the state leaves the box or
+the trial ends (:func:`boxes_release`). **Interpretation:** with several envs sharing one table, a
+box's held tie-break is shared by the envs in it and released when any of them leaves.
+"""
 
 from __future__ import annotations
 
@@ -12,12 +22,13 @@ from gymnasium import spaces
 
 from sb3_traces.common.action_selection import GREEDY
 from sb3_traces.common.memory import check_allocation
+from sb3_traces.common.traces import CONTINUING
 from sb3_traces.policies.table_policy import TablePolicy
 
-BoxesTable = namedtuple("BoxesTable", "life usage totals constants")
+BoxesTable = namedtuple("BoxesTable", "life usage totals constants held")
 BoxesTable.__doc__ = (
-    "Numpy views of life L and usage U (n_states, n_actions), the global totals [GL, GU], and the "
-    "constants [dk, K, C0, C1]."
+    "Numpy views of life L and usage U (n_states, n_actions), the global totals [GL, GU], the "
+    "constants [dk, K, C0, C1], and the action each box holds for the current visit (-1: none)."
 )
 DK, K, C0, C1 = range(4)
 
@@ -36,26 +47,43 @@ def boxes_value(table, s, b):
 def boxes_act(table, s, mode, temperature, epsilon, u):
     """BOXES' ``act_function``: the action of largest value in box ``s``, always a policy action.
 
-    **Interpretation:** ties (e.g. a box never used) are broken by ``u``, uniformly among the tied
-    actions; GREEDY mode (``deterministic=True``) takes the first. ``temperature`` and ``epsilon``
-    are unused: BOXES explores only through the optimism of untried actions (value = target).
+    **Interpretation:** a tie (e.g. a box never tried) is broken on entry by ``u``, uniformly among
+    the tied actions, and the choice is held until the state leaves the box (``held``), so a box
+    decides once per visit; GREEDY mode (``deterministic=True``) takes the first tied action and
+    holds nothing. ``temperature`` and ``epsilon`` are unused: BOXES explores only through the
+    optimism of untried actions (value = target).
     """
     n_actions = table.life.shape[1]
     best = boxes_value(table, s, 0)
+    first = 0
     n_best = 1
     for b in range(1, n_actions):
         value = boxes_value(table, s, b)
         if value > best:
-            best, n_best = value, 1
+            best, first, n_best = value, b, 1
         elif value == best:
             n_best += 1
-    pick = 0 if mode == GREEDY else min(int(u * n_best), n_best - 1)
+    if n_best == 1 or mode == GREEDY:
+        return first, True
+    held = table.held[s]
+    if held >= 0 and boxes_value(table, s, held) == best:
+        return held, True
+    pick = min(int(u * n_best), n_best - 1)
     for b in range(n_actions):
         if boxes_value(table, s, b) == best:
             if pick == 0:
+                table.held[s] = b
                 return b, True
             pick -= 1
-    return 0, True  # unreachable
+    return first, True  # unreachable
+
+
+@numba.njit(cache=True, _nrt=False)
+def boxes_release(table, s, outcome, s_next):
+    """The visit to box ``s`` ends when the next state is another box or the trial ends: release
+    its held decision (the next entry decides afresh)."""
+    if s_next != s or outcome != CONTINUING:
+        table.held[s] = -1
 
 
 class BoxesTablePolicy(TablePolicy):
@@ -94,6 +122,11 @@ class BoxesTablePolicy(TablePolicy):
         self.totals = th.nn.Parameter(th.zeros(2, dtype=th.float64), requires_grad=False)
         self.dk, self.k, self.c0, self.c1 = float(dk), float(k), float(c0), float(c1)
         self._constants = np.array([self.dk, self.k, self.c0, self.c1])
+        self._held = np.full(shape[0], -1, dtype=np.int64)
+
+    def release_decisions(self) -> None:
+        """Every box holds no decision (a new run of trials starts; not saved with the model)."""
+        self._held.fill(-1)
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
@@ -102,8 +135,19 @@ class BoxesTablePolicy(TablePolicy):
 
     @property
     def learning_table(self) -> BoxesTable:
-        """``(L, U, [GL, GU], [dk, K, C0, C1])``, the first three sharing memory with the parameters."""
-        return BoxesTable(self.life.data.numpy(), self.usage.data.numpy(), self.totals.data.numpy(), self._constants)
+        """``(L, U, [GL, GU], [dk, K, C0, C1], held)``, the first three sharing memory with the parameters."""
+        return BoxesTable(
+            self.life.data.numpy(), self.usage.data.numpy(), self.totals.data.numpy(), self._constants, self._held
+        )
+
+    def act(self, states: np.ndarray, deterministic: bool, uniforms: np.ndarray | None = None):
+        """As :meth:`TablePolicy.act`, and without touching the decisions held by the learning run:
+        ``predict`` evaluates, it does not enter boxes."""
+        held = self._held.copy()
+        try:
+            return super().act(states, deterministic, uniforms)
+        finally:
+            self._held[:] = held
 
     @property
     def q_table(self) -> np.ndarray:

@@ -33,8 +33,10 @@ from sb3_traces.envs.cartpole.boxes import cartpole_box_unchecked
 from sb3_traces.envs.cartpole.dynamics import (
     NOISE_DRAWS_PER_STEP,
     cartpole_draws_noise,
+    cartpole_next_step_disturbed,
     cartpole_observe_into,
     cartpole_params,
+    cartpole_start_trial,
     cartpole_step_into,
 )
 from sb3_traces.envs.cartpole.env import MAX_EPISODE_STEPS, RANDOM_START_HALF_WIDTH
@@ -48,12 +50,17 @@ CARTPOLE_ENV_ID = "NoisyCartPoleBoxes-v0"
 #: reward modes of ``NoisyCartPoleEnv`` (its ``reward_mode``)
 FAILURE, SURVIVAL = 0, 1
 _REWARD_MODES = {"failure": FAILURE, "survival": SURVIVAL}
+#: what ended a learning run (``CartPoleRun.stopped_by``), as the compiled loop reports it
+STOP_CAUSES = ("criterion", "max_trials", "max_total_steps")
+_CRITERION, _MAX_TRIALS, _MAX_TOTAL_STEPS = range(3)
 
 
 @numba.njit(cache=True, _nrt=False)
 def cartpole_reset(env_rng, random_start, params, state, noise, observed):
     """``NoisyCartPoleEnv.reset`` into ``state``: zeros or 4 uniform draws in +-0.05, then, with the
-    noise on, 4 sensor draws (into ``noise[4:]``); returns the observed box."""
+    noise on, 4 sensor draws (into ``noise[4:]``); the trial's step counter to 0; returns the
+    observed box."""
+    cartpole_start_trial(params)
     for i in range(4):
         state[i] = env_rng.uniform(-RANDOM_START_HALF_WIDTH, RANDOM_START_HALF_WIDTH) if random_start else 0.0
     if cartpole_draws_noise(params):
@@ -67,11 +74,13 @@ def cartpole_reset(env_rng, random_start, params, state, noise, observed):
 def cartpole_env_step(state, action, params, env_rng, noise, observed):
     """``NoisyCartPoleEnv.step`` for the BOXES observation, in place (``state`` becomes the next true
     state): with the noise on, 8 normal draws into ``noise`` (4 disturbance, then 4 sensor, the
-    env's order), none without; returns ``(box, failed)``. No allocation, no reference counting."""
+    env's order), none without; the disturbance on the steps its interval falls on (counted in
+    ``params``); returns ``(box, failed)``. No allocation, no reference counting."""
     if cartpole_draws_noise(params):
         for i in range(NOISE_DRAWS_PER_STEP):
             noise[i] = env_rng.standard_normal()
-    failed = cartpole_step_into(state, action, params, noise[:4], state)
+    disturb = cartpole_next_step_disturbed(params)
+    failed = cartpole_step_into(state, action, params, noise[:4], state, disturb)
     cartpole_observe_into(state, params, noise[4:], observed)
     return cartpole_box_unchecked(observed), failed
 
@@ -82,8 +91,9 @@ def _cartpole_learning_loop(
 ):
     """Learn until one trial lasts ``criterion`` steps, ``max_trials`` trials or ``max_total_steps``.
 
-    Returns ``(criterion_trial or -1, total_steps, trials, updates, non_policy_actions)``;
-    ``trial_lengths[i]`` is the length of trial ``i``.
+    Returns ``(criterion_trial or -1, total_steps, trials, updates, non_policy_actions, stop)``
+    with ``stop`` the index in ``STOP_CAUSES`` of what ended the run; ``trial_lengths[i]`` is the
+    length of trial ``i``.
     """
     state, noise, observed = np.zeros(4), np.zeros(NOISE_DRAWS_PER_STEP), np.zeros(4)
     s = cartpole_reset(env_rng, random_start, params, state, noise, observed)
@@ -92,6 +102,7 @@ def _cartpole_learning_loop(
     updates = 0
     non_policy = 0
     criterion_trial = -1
+    stop = _MAX_TOTAL_STEPS
     t = 0
     while steps < max_total_steps:
         a, is_policy = learner_act(table, s, mode, temperature, epsilon, learner_rng.random())
@@ -113,12 +124,14 @@ def _cartpole_learning_loop(
             trials += 1
             if t >= criterion:
                 criterion_trial = trials
+                stop = _CRITERION
                 break
             if trials >= max_trials:
+                stop = _MAX_TRIALS
                 break
             s = cartpole_reset(env_rng, random_start, params, state, noise, observed)
             t = 0
-    return criterion_trial, steps, trials, updates, non_policy
+    return criterion_trial, steps, trials, updates, non_policy, stop
 
 
 def _cartpole_frozen_loop(table, params, restarts, criterion, env_rng, balanced_steps):
@@ -152,6 +165,8 @@ class CartPoleRun:
         steps, or None when the run was censored (``max_trials`` or ``max_total_steps`` hit first)
     :param steps: environment steps of the whole run
     :param trials: trials started and finished
+    :param stopped_by: what ended the run: ``"criterion"``, or the cap that censored it
+        (``"max_trials"`` or ``"max_total_steps"``)
     :param trial_lengths: steps of each trial
     :param table: the learnt table (a copy of the model's ``learning_table``: an array, or a
         namedtuple of arrays for AHC and BOXES)
@@ -165,6 +180,7 @@ class CartPoleRun:
     trials_to_criterion: int | None
     steps: int
     trials: int
+    stopped_by: str
     trial_lengths: np.ndarray = field(repr=False)
     table: np.ndarray = field(repr=False)
     updates: int
@@ -185,20 +201,24 @@ class CartPoleRun:
             "censored": self.censored,
             "steps": self.steps,
             "trials": self.trials,
+            "stopped_by": self.stopped_by,
             "updates": self.updates,
             "non_policy_actions": self.non_policy_actions,
             **self.settings,
         }
 
 
-def _env_kwargs(noise_model, noise_level, sensor_noise, disturbance, reward_mode) -> dict[str, Any]:
-    if reward_mode not in _REWARD_MODES:
-        raise ValueError(f"reward_mode must be 'failure' or 'survival', got {reward_mode!r}")
-    cartpole_params(noise_model, noise_level, disturbance, sensor_noise)  # validates
-    return dict(
+def _noise(noise_model, noise_level, sensor_noise, disturbance, disturbance_interval, disturbance_target):
+    """``(the env's noise keyword arguments, the parameter array)``, validated by ``cartpole_params``
+    (the env's own check)."""
+    params = cartpole_params(noise_model, noise_level, disturbance, sensor_noise,
+                             disturbance_interval=disturbance_interval, disturbance_target=disturbance_target)
+    kwargs = dict(
         noise_model=noise_model, noise_level=float(noise_level), sensor_noise=bool(sensor_noise),
-        disturbance=bool(disturbance), reward_mode=reward_mode,
+        disturbance=bool(disturbance), disturbance_interval=int(disturbance_interval),
+        disturbance_target=disturbance_target,
     )
+    return kwargs, params
 
 
 def run_cartpole(
@@ -208,6 +228,8 @@ def run_cartpole(
     noise_level: float = 0.0,
     sensor_noise: bool = True,
     disturbance: bool = True,
+    disturbance_interval: int = 1,
+    disturbance_target: str = "state",
     learning_rate: float = 0.5,
     gamma: float | None = None,
     temperature: float | None = None,
@@ -229,7 +251,9 @@ def run_cartpole(
     :param noise_model: ``"proportional"`` (model 1) or ``"normalised"`` (model 2)
     :param noise_level: sigma as a fraction (0.0-0.08 in the paper)
     :param sensor_noise: perturb what the learner observes
-    :param disturbance: perturb the true state every step
+    :param disturbance: perturb the true state (every ``disturbance_interval``-th step)
+    :param disturbance_interval: k >= 1: the disturbance acts on steps k, 2k, ... of a trial (1: every step)
+    :param disturbance_target: ``"state"`` (``sigma |v|``) or ``"increment"`` (``sigma |dv|``, model 1)
     :param learning_rate: beta, a constant (schedules are for the SB3 path)
     :param gamma: discount (None: the class default)
     :param temperature: Boltzmann temperature (None: the class default)
@@ -242,7 +266,10 @@ def run_cartpole(
     :param reward_mode: ``"failure"`` (r = -1 at failure, the paper's) or ``"survival"`` (+1 per step)
     :param algorithm_kwargs: further constructor arguments of the algorithm
     """
-    env_kwargs = _env_kwargs(noise_model, noise_level, sensor_noise, disturbance, reward_mode)
+    noise, params = _noise(noise_model, noise_level, sensor_noise, disturbance, disturbance_interval, disturbance_target)
+    if reward_mode not in _REWARD_MODES:
+        raise ValueError(f"reward_mode must be 'failure' or 'survival', got {reward_mode!r}")
+    env_kwargs = dict(noise, reward_mode=reward_mode)
     if start_state not in ("zero", "random"):
         raise ValueError(f"start_state must be 'zero' or 'random', got {start_state!r}")
     max_episode_steps = max(criterion, MAX_EPISODE_STEPS) if max_episode_steps is None else int(max_episode_steps)
@@ -260,9 +287,8 @@ def run_cartpole(
         learning_rate=learning_rate, gamma=gamma, temperature=temperature, **algorithm_kwargs,
     )
     loop = bind_learner(_cartpole_learning_loop, setup.step_function, setup.act_function)
-    params = cartpole_params(noise_model, noise_level, disturbance, sensor_noise)
     trial_lengths = np.zeros(int(max_trials), dtype=np.int64)
-    criterion_trial, steps, trials, updates, non_policy = loop(
+    criterion_trial, steps, trials, updates, non_policy, stop = loop(
         setup.table, setup.learner_state, params, start_state == "random", _REWARD_MODES[reward_mode],
         setup.mode, setup.temperature, setup.epsilon, setup.beta, setup.gamma,
         max_episode_steps, int(criterion), int(max_trials), int(max_total_steps),
@@ -275,7 +301,8 @@ def run_cartpole(
     )
     return CartPoleRun(
         algorithm=setup.name, seed=seed, trials_to_criterion=None if criterion_trial < 0 else int(criterion_trial),
-        steps=int(steps), trials=int(trials), trial_lengths=trial_lengths[:trials].copy(),
+        steps=int(steps), trials=int(trials), stopped_by=STOP_CAUSES[stop],
+        trial_lengths=trial_lengths[:trials].copy(),
         table=copy_table(setup.table), updates=int(updates), non_policy_actions=int(non_policy), settings=settings,
     )
 
@@ -288,6 +315,8 @@ def cartpole_robustness(
     noise_level: float = 0.0,
     sensor_noise: bool = True,
     disturbance: bool = True,
+    disturbance_interval: int = 1,
+    disturbance_target: str = "state",
     restarts: int = 20,
     criterion: int = 10_000,
 ) -> int:
@@ -299,6 +328,8 @@ def cartpole_robustness(
         an array, or a namedtuple of arrays for AHC and BOXES); it is not modified
     :param algorithm: the algorithm (name or class) whose ``act_function`` reads the table
     :param seed: seed of the restarts' draws (use a seed different from the learning run's)
+    :param noise_model, noise_level, sensor_noise, disturbance, disturbance_interval, disturbance_target:
+        the env's noise, as in :func:`run_cartpole`
     :return: the score, 0..``restarts``
     """
     table = run_or_table.table if isinstance(run_or_table, CartPoleRun) else run_or_table
@@ -306,6 +337,6 @@ def cartpole_robustness(
         raise ValueError(f"restarts and criterion must be >= 1, got {restarts} and {criterion}")
     cls = resolve_algorithm(algorithm)
     loop = bind_learner(_cartpole_frozen_loop, cls.step_function, cls.act_function)
-    params = cartpole_params(noise_model, noise_level, disturbance, sensor_noise)
+    _, params = _noise(noise_model, noise_level, sensor_noise, disturbance, disturbance_interval, disturbance_target)
     balanced = np.zeros(int(restarts), dtype=np.int64)
     return int(loop(copy_table(table), params, int(restarts), int(criterion), np.random.default_rng(seed), balanced))

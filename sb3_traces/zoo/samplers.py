@@ -81,4 +81,5 @@ SAMPLERS: dict[str, Callable[..., dict[str, Any]]] = {
     "q_lambda": sample_lambda_params,
     "ahc": sample_ahc_params,
     "boxes": sample_boxes_params,
+    "boxes_sl": sample_boxes_params,
 }

@@ -78,3 +78,24 @@ def peng_q_lambda(q, episodes, alpha, gamma, lam):
             q[s, a] += alpha * error_q
             trace[s, a] += 1.0
     return q
+
+
+def sammut_law_boxes(life, usage, totals, episodes, dk):
+    """Sammut & Law's BOXES as described: per trial, steps and the sum of their times per (box,
+    action); at a failure after T steps every box entered (both actions) forgets by dk, then
+    L += n T - sum t, U += n; GL <- dk GL + T, GU <- dk GU + 1. A truncated trial changes nothing."""
+    for episode in episodes:
+        n, times = np.zeros_like(life), np.zeros_like(life)
+        for t, (s, a, _, _, _, _) in enumerate(episode):
+            n[s, a] += 1.0
+            times[s, a] += t
+        if episode[-1][4] != TERMINATED:
+            continue
+        trial_length = len(episode)
+        entered = n.sum(axis=1) > 0
+        life[entered] *= dk
+        usage[entered] *= dk
+        life += n * trial_length - times
+        usage += n
+        totals[:] = dk * totals[0] + trial_length, dk * totals[1] + 1.0
+    return life, usage, totals

@@ -6,12 +6,16 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from stable_baselines3.common.callbacks import StopTrainingOnMaxEpisodes
 
 import sb3_traces  # noqa: F401  (registers the envs)
 from sb3_traces import QLambda, QLearning, SarsaLambda
+from sb3_traces.boxes_sl.kernel import allocate_sammut_law_state, sammut_law_step
 from sb3_traces.common.action_selection import is_policy_action
 from sb3_traces.common.traces import CONTINUING, TERMINATED, TRUNCATED
+from sb3_traces.policies.boxes_table import BoxesTable
 from sb3_traces.q_lambda.kernel import PENG, WATKINS, allocate_q_lambda_state, q_lambda_step
 from sb3_traces.sarsa_lambda.kernel import allocate_sarsa_lambda_state, sarsa_lambda_step
 from tests.baselines import reference
@@ -157,3 +161,31 @@ def test_sarsa_lambda_learn_equals_textbook_on_a_real_env():
         assert {episode[-1][4] for episode in episodes} == {TERMINATED, TRUNCATED}
         expected = reference.sarsa_lambda(np.zeros_like(model.q_table), episodes, ALPHA, GAMMA, lam)
         np.testing.assert_allclose(model.q_table, expected, rtol=1e-10, atol=1e-12)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.lists(st.tuples(st.integers(0, 4), st.integers(0, 1)), min_size=1, max_size=12),
+                          st.booleans()), min_size=1, max_size=8),
+       st.floats(0.5, 1.0))
+def test_sammut_law_boxes_equals_its_description(trials, dk):
+    """The compiled Sammut & Law update against the textbook loop over random trials (box, action
+    sequences, each ending in a failure or a truncation), from non-zero statistics."""
+    n_boxes = 5
+    rng = np.random.default_rng(len(trials))
+    life0, usage0 = rng.uniform(0, 5, (n_boxes, 2)), rng.uniform(0, 3, (n_boxes, 2))
+    table = BoxesTable(life0.copy(), usage0.copy(), np.array([3.0, 1.0]), np.array([dk, 20.0, 0.0, 1.0]),
+                       np.full(n_boxes, -1, dtype=np.int64))
+    tr = allocate_sammut_law_state(1, n_boxes, 2)
+    episodes = []
+    for steps, failed in trials:
+        outcome = TERMINATED if failed else TRUNCATED
+        episode = [(s, a, True, 0.0, CONTINUING, steps[t + 1][0]) for t, (s, a) in enumerate(steps[:-1])]
+        episode.append((*steps[-1], True, -1.0 if failed else 0.0, outcome, 0))
+        for step in episode:
+            sammut_law_step(table, tr, 0, *step, ALPHA, GAMMA)
+        episodes.append(episode)
+    life, usage, totals = reference.sammut_law_boxes(life0.copy(), usage0.copy(), np.array([3.0, 1.0]), episodes, dk)
+    np.testing.assert_allclose(table.life, life, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(table.usage, usage, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(table.totals, totals, rtol=1e-12)
+    assert (table.held == -1).all()  # every visit ended with its trial

@@ -11,6 +11,7 @@ import pytest
 
 from sb3_traces.ahc.kernel import ahc_step, allocate_ahc_state
 from sb3_traces.boxes.kernel import allocate_boxes_state, boxes_step
+from sb3_traces.boxes_sl.kernel import allocate_sammut_law_state, sammut_law_step
 from sb3_traces.common.action_selection import BOLTZMANN, GREEDY
 from sb3_traces.common.traces import CONTINUING, TERMINATED, TRUNCATED
 from sb3_traces.policies.actor_critic_table import ActorCriticTable, actor_critic_act
@@ -134,8 +135,9 @@ def test_ahc_softmax_traces_with_three_actions():
 
 
 # ---------------------------------------------------------------- BOXES
-def boxes_table(dk=0.5, k=2.0):
-    return BoxesTable(np.zeros((2, 2)), np.zeros((2, 2)), np.zeros(2), np.array([dk, k, 0.0, 1.0]))
+def boxes_table(dk=0.5, k=2.0, n_boxes=2):
+    return BoxesTable(np.zeros((n_boxes, 2)), np.zeros((n_boxes, 2)), np.zeros(2), np.array([dk, k, 0.0, 1.0]),
+                      np.full(n_boxes, -1, dtype=np.int64))
 
 
 def test_boxes_by_hand():
@@ -147,9 +149,9 @@ def test_boxes_by_hand():
     """
     table = boxes_table()
     tr = allocate_boxes_state(1, 4)
-    trial = [(0, 0, 0.0, CONTINUING), (0, 0, 0.0, CONTINUING), (1, 1, 0.0, CONTINUING), (0, 0, -1.0, TERMINATED)]
-    for s, a, r, outcome in trial:
-        boxes_step(table, tr, 0, s, a, True, r, outcome, 0, 0.5, 0.9)
+    trial = [(0, 0, 0.0, CONTINUING, 0), (0, 0, 0.0, CONTINUING, 1), (1, 1, 0.0, CONTINUING, 0), (0, 0, -1.0, TERMINATED, 0)]
+    for s, a, r, outcome, s_next in trial:
+        boxes_step(table, tr, 0, s, a, True, r, outcome, s_next, 0.5, 0.9)
     np.testing.assert_array_equal(table.life, [[5.0, 0.0], [0.0, 2.0]])
     np.testing.assert_array_equal(table.usage, [[2.0, 0.0], [0.0, 1.0]])
     np.testing.assert_array_equal(table.totals, [4.0, 1.0])
@@ -157,8 +159,8 @@ def test_boxes_by_hand():
     assert boxes_value(table, 1, 0) == 4.0 and boxes_value(table, 1, 1) == pytest.approx(10 / 3)
     assert boxes_act(table, 0, BOLTZMANN, 1.0, 0.0, 0.3) == (1, True)
     assert boxes_act(table, 1, BOLTZMANN, 1.0, 0.0, 0.3) == (0, True)
-    for s, a, r, outcome in [(1, 0, 0.0, CONTINUING), (1, 0, -1.0, TERMINATED)]:
-        boxes_step(table, tr, 0, s, a, True, r, outcome, 0, 0.5, 0.9)
+    for s, a, r, outcome, s_next in [(1, 0, 0.0, CONTINUING, 1), (1, 0, -1.0, TERMINATED, 0)]:
+        boxes_step(table, tr, 0, s, a, True, r, outcome, s_next, 0.5, 0.9)
     np.testing.assert_array_equal(table.life, [[2.5, 0.0], [2.0, 1.0]])
     np.testing.assert_array_equal(table.usage, [[1.0, 0.0], [1.0, 0.5]])
     np.testing.assert_array_equal(table.totals, [4.0, 1.5])
@@ -179,7 +181,91 @@ def test_boxes_truncated_trial_is_not_a_failure():
 
 def test_boxes_breaks_ties_by_the_uniform_draw():
     """Untried box: both values equal the target; u < 1/2 picks action 0, else 1; GREEDY the first."""
+    assert boxes_act(boxes_table(), 0, BOLTZMANN, 1.0, 0.0, 0.49)[0] == 0
+    assert boxes_act(boxes_table(), 0, BOLTZMANN, 1.0, 0.0, 0.51)[0] == 1
+    assert boxes_act(boxes_table(), 0, GREEDY, 1.0, 0.0, 0.99)[0] == 0
+
+
+@pytest.mark.parametrize("step_function, allocate", [
+    (boxes_step, lambda: allocate_boxes_state(1, 4)),
+    (sammut_law_step, lambda: allocate_sammut_law_state(1, 2, 2)),
+])
+def test_a_box_decides_once_per_entry(step_function, allocate):
+    """An untried box (a tie) keeps the action drawn on entry for the whole visit, whatever the
+    later draws; leaving it (or the trial's end) lets the next entry draw afresh. (The tie-break
+    was once redrawn every step: 20 flips in 36 steps in one cart-pole trial.)"""
+    table, tr = boxes_table(), allocate()
+    first = boxes_act(table, 0, BOLTZMANN, 1.0, 0.0, 0.9)[0]
+    assert first == 1
+    for u in (0.1, 0.4, 0.0):  # still in box 0: the same action, not the draw's
+        step_function(table, tr, 0, 0, first, True, 0.0, CONTINUING, 0, 0.5, 0.9)
+        assert boxes_act(table, 0, BOLTZMANN, 1.0, 0.0, u)[0] == first
+    step_function(table, tr, 0, 0, first, True, 0.0, CONTINUING, 1, 0.5, 0.9)  # leaves box 0
+    assert boxes_act(table, 0, BOLTZMANN, 1.0, 0.0, 0.1)[0] == 0  # a new entry: a new draw
+    assert boxes_act(table, 1, BOLTZMANN, 1.0, 0.0, 0.2)[0] == 0
+    step_function(table, tr, 0, 1, 0, True, 0.0, TRUNCATED, 1, 0.5, 0.9)  # the trial ends in box 1
+    assert boxes_act(table, 1, BOLTZMANN, 1.0, 0.0, 0.7)[0] == 1
+    assert boxes_act(table, 0, GREEDY, 1.0, 0.0, 0.9)[0] == 0  # GREEDY ignores the held tie-break
+
+
+def test_a_held_decision_gives_way_to_values_that_changed():
+    """A decision held from before the values changed (a run of trials cut off) is not replayed:
+    outside a tie the larger value decides."""
     table = boxes_table()
-    assert boxes_act(table, 0, BOLTZMANN, 1.0, 0.0, 0.49)[0] == 0
-    assert boxes_act(table, 0, BOLTZMANN, 1.0, 0.0, 0.51)[0] == 1
-    assert boxes_act(table, 0, GREEDY, 1.0, 0.0, 0.99)[0] == 0
+    assert boxes_act(table, 0, BOLTZMANN, 1.0, 0.0, 0.9)[0] == 1
+    table.life[0, 0] = 10.0  # action 0 now better
+    assert boxes_act(table, 0, BOLTZMANN, 1.0, 0.0, 0.9)[0] == 0
+
+
+def test_predict_leaves_the_held_decisions_alone():
+    from sb3_traces import BOXES
+
+    model = BOXES("NoisyCartPoleBoxes-v0", seed=0)
+    held = model.policy.learning_table.held
+    held[3] = 1
+    model.predict(np.array([5, 5, 3]), deterministic=False)  # untried boxes: ties
+    assert held[3] == 1 and (np.delete(held, 3) == -1).all()
+    model.learn(1)  # a new run of trials (from box 85) holds nothing from before
+    assert held[3] == -1 and (np.delete(held, 85) == -1).all()
+
+
+def test_boxes_sammut_law_by_hand():
+    """dk 0.5, K 2, C0 0, C1 1, three boxes; box 0 starts with L = [2, 6], U = [1, 3], box 2 with
+    L = [4, 2], U = [2, 1]. Trial 1 (per-step counts): box 0 left at t = 0, 1, box 1 right at t = 2,
+    box 0 left at t = 3, failure: T_f = 4. Pair (0, left): n = 3, times 0 + 1 + 3 = 4: L += 3 * 4 - 4
+    = 8, U += 3; (1, right): n = 1: L += 4 - 2 = 2, U += 1. Only the boxes entered (0, 1) forget:
+    box 0 L = [2/2 + 8, 6/2] = [9, 3], U = [1/2 + 3, 3/2]; box 2 keeps [4, 2], [2, 1]. GL = 4, GU = 1:
+    target 4. Values box 0: left (9 + 8)/(3.5 + 2) = 17/5.5, right 11/3.5; box 2: left 12/4 = 3,
+    right 10/3. Trial 2: box 1 left at t = 0, then right at t = 1, failure at T_f = 2: box 1 forgets
+    once (both its actions used): L = [0 + 2, 2/2 + 1] = [2, 2], U = [1, 1/2 + 1]; GL = 4/2 + 2,
+    GU = 1/2 + 1."""
+    table = boxes_table(n_boxes=3)
+    table.life[0], table.usage[0] = [2.0, 6.0], [1.0, 3.0]
+    table.life[2], table.usage[2] = [4.0, 2.0], [2.0, 1.0]
+    tr = allocate_sammut_law_state(1, 3, 2)
+    trial = [(0, 0, 0.0, CONTINUING, 0), (0, 0, 0.0, CONTINUING, 1), (1, 1, 0.0, CONTINUING, 0), (0, 0, -1.0, TERMINATED, 0)]
+    updates = [sammut_law_step(table, tr, 0, s, a, True, r, outcome, s_next, 0.5, 0.9) for s, a, r, outcome, s_next in trial]
+    assert updates == [0, 0, 0, 2]
+    np.testing.assert_array_equal(table.life, [[9.0, 3.0], [0.0, 2.0], [4.0, 2.0]])
+    np.testing.assert_array_equal(table.usage, [[3.5, 1.5], [0.0, 1.0], [2.0, 1.0]])
+    np.testing.assert_array_equal(table.totals, [4.0, 1.0])
+    assert boxes_value(table, 0, 0) == pytest.approx(17 / 5.5) and boxes_value(table, 0, 1) == pytest.approx(11 / 3.5)
+    assert boxes_value(table, 2, 0) == 3.0 and boxes_value(table, 2, 1) == pytest.approx(10 / 3)
+    assert boxes_act(table, 0, BOLTZMANN, 1.0, 0.0, 0.0) == (1, True)
+    assert tr.n_active[0] == 0 and tr.clock[0] == 0 and not tr.n_decisions.any() and not tr.box_forgot.any()
+    for s, a, r, outcome, s_next in [(1, 0, 0.0, CONTINUING, 1), (1, 1, -1.0, TERMINATED, 0)]:
+        sammut_law_step(table, tr, 0, s, a, True, r, outcome, s_next, 0.5, 0.9)
+    np.testing.assert_array_equal(table.life, [[9.0, 3.0], [2.0, 2.0], [4.0, 2.0]])
+    np.testing.assert_array_equal(table.usage, [[3.5, 1.5], [1.0, 1.5], [2.0, 1.0]])
+    np.testing.assert_array_equal(table.totals, [4.0, 1.5])
+
+
+def test_boxes_sammut_law_truncated_trial_is_not_a_failure():
+    table = boxes_table()
+    tr = allocate_sammut_law_state(1, 2, 2)
+    sammut_law_step(table, tr, 0, 0, 1, True, 0.0, CONTINUING, 1, 0.5, 0.9)
+    sammut_law_step(table, tr, 0, 1, 1, True, 0.0, TRUNCATED, 0, 0.5, 0.9)
+    assert not table.life.any() and not table.usage.any() and not table.totals.any()
+    assert tr.n_active[0] == 0 and tr.clock[0] == 0 and not tr.n_decisions.any()
+    sammut_law_step(table, tr, 0, 1, 0, True, -1.0, TERMINATED, 0, 0.5, 0.9)
+    np.testing.assert_array_equal(table.life, [[0.0, 0.0], [1.0, 0.0]])

@@ -125,13 +125,13 @@ def test_our_defaults_are_added_only_when_missing():
 @pytest.mark.parametrize("algo", sorted(TABULAR_ALGOS))
 def test_every_tabular_algorithm_has_a_hyperparams_module_and_a_sampler(algo):
     module = importlib.import_module(module_name(algo))
-    envs = {"NoisyCartPoleBoxes-v0", "default"} if algo == "boxes" else {"Hexapod-v0", "NonMarkov-v0", "default"}
+    envs = {"NoisyCartPoleBoxes-v0", "default"} if algo in ("boxes", "boxes_sl") else {"Hexapod-v0", "NonMarkov-v0", "default"}
     assert set(module.hyperparams) >= envs | {f"sb3_traces/{env_id}" for env_id in envs - {"default"}}
     assert algo in SAMPLERS
 
 
 def test_no_shipped_hyperparams_for_other_algorithms():
-    with pytest.raises(ValueError, match="no shipped rl-zoo3 hyper-parameters for 'ppo'; known: ahc, boxes, ctrace"):
+    with pytest.raises(ValueError, match="no shipped rl-zoo3 hyper-parameters for 'ppo'; known: ahc, boxes, boxes_sl, ctrace"):
         module_name("ppo")
 
 

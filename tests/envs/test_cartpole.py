@@ -112,6 +112,57 @@ def test_sensor_noise_scale_and_true_state_untouched(noise_model):
     np.testing.assert_allclose(np.std(ratios, axis=0), 1.0, rtol=0.05)
 
 
+def _draws(seed, n_steps):
+    """The env's normals after a zero-start reset: 4 sensor draws, then 8 a step (4 disturbance, 4 sensor)."""
+    rng = np.random.default_rng(seed)
+    rng.standard_normal(4)
+    return [rng.standard_normal(8) for _ in range(n_steps)]
+
+
+def test_disturbance_every_kth_step_by_hand():
+    """Interval 3: steps 3 and 6 of a trial carry sigma |v'| n (n: that step's first 4 draws),
+    the others are the noiseless physics; a reset restarts the count."""
+    level, seed = 0.05, 11
+    env = NoisyCartPoleEnv(noise_level=level, sensor_noise=False, disturbance_interval=3)
+    env.reset(seed=seed, options={"state": STATE})
+    state = np.array(STATE)
+    for step, draws in enumerate(_draws(seed, 7), start=1):
+        action = step % 2
+        env.step(action)
+        clean = cartpole_physics(state, action, env.params)
+        expected = clean + level * np.abs(clean) * draws[:4] if step % 3 == 0 else clean
+        np.testing.assert_array_equal(env.state, expected)
+        state = expected
+    env.reset(options={"state": STATE})
+    env.step(0)
+    np.testing.assert_array_equal(env.state, cartpole_physics(np.array(STATE), 0, env.params))
+
+
+def test_the_draws_do_not_depend_on_the_interval():
+    """Common random numbers: until its first disturbed step, a k = 10 trial is the sensor-only trial,
+    observations included."""
+    every_10th = NoisyCartPoleEnv(noise_level=0.08, disturbance_interval=10)
+    sensor_only = NoisyCartPoleEnv(noise_level=0.08, disturbance=False)
+    for env in (every_10th, sensor_only):
+        env.reset(seed=2, options={"state": STATE})
+    for step in range(1, 11):
+        obs_k, *_ = every_10th.step(step % 2)
+        obs_s, *_ = sensor_only.step(step % 2)
+        assert np.array_equal(every_10th.state, sensor_only.state) == (step < 10)
+        if step < 10:
+            np.testing.assert_array_equal(obs_k, obs_s)
+
+
+def test_disturbance_on_the_increment_by_hand():
+    """Target "increment": v' = v + dv + sigma |dv| n, with dv the Euler step's change."""
+    level, seed = 0.08, 4
+    env = NoisyCartPoleEnv(noise_level=level, sensor_noise=False, disturbance_target="increment")
+    env.reset(seed=seed, options={"state": STATE})
+    env.step(1)
+    clean = cartpole_physics(np.array(STATE), 1, env.params)
+    np.testing.assert_array_equal(env.state, clean + level * np.abs(clean - np.array(STATE)) * _draws(seed, 1)[0][:4])
+
+
 def test_disturbance_off_and_sensor_off_is_noiseless():
     env = NoisyCartPoleEnv(noise_level=0.08, sensor_noise=False, disturbance=False)
     reference = CartPoleEnv()
@@ -208,6 +259,11 @@ def test_paper_noise_levels_and_defaults_registered():
         (dict(noise_level=-0.01), "noise_level is a fraction"),
         (dict(reward_mode="dense"), "reward_mode must be"),
         (dict(start_state="upright"), "start_state must be"),
+        (dict(disturbance_interval=0), "disturbance_interval is a whole number"),
+        (dict(disturbance_interval=2.5), "disturbance_interval is a whole number"),
+        (dict(disturbance_interval=True), "disturbance_interval is a whole number"),
+        (dict(disturbance_target="velocity"), "disturbance_target must be"),
+        (dict(noise_model="normalised", disturbance_target="increment"), "use noise_model='proportional'"),
     ],
 )
 def test_bad_arguments(kwargs, message):

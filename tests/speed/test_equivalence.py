@@ -25,7 +25,8 @@ ENV_SETTINGS = dict(noise_model="proportional", noise_level=0.05, sensor_noise=T
 TEMPERATURE = 0.05
 EPSILON = 0.1
 #: learners with their own action choice (BOXES: greedy; AHC: the actor's probabilities)
-OWN_ACTION_CHOICE = {"boxes", "ahc"}
+BOXES_LEARNERS = {"boxes", "boxes_sl"}
+OWN_ACTION_CHOICE = BOXES_LEARNERS | {"ahc"}
 Q_TABLE_LEARNERS = sorted(set(TABULAR_ALGOS) - OWN_ACTION_CHOICE)
 
 
@@ -66,7 +67,7 @@ def test_runner_table_equals_learn_table(name, exploration):
         assert model.policy.temperature == TEMPERATURE and model.policy.epsilon == EPSILON
     assert run.steps == STEPS
     assert run.trials > 5, "the test needs several failures to exercise terminal updates"
-    if name != "boxes":
+    if name not in BOXES_LEARNERS:
         assert 0 < run.non_policy_actions < STEPS, "the test needs policy and non-policy actions"
     assert tables_equal(run.table, model.policy.learning_table)
     # episode lengths agree too (Monitor's record of the finished episodes)
@@ -127,6 +128,45 @@ def test_the_runner_reports_truncations_and_terminations_as_the_sb3_path_does():
     assert (run.table[:, 0] < -500).any(), "failures before it"
     model = _sb3_path(OutcomeProbe, seed=5, steps=run.steps, max_episode_steps=TIME_LIMIT)
     assert np.array_equal(run.table, model.q_table)
+
+
+#: the labelled alternative readings of the noise, as env options
+READINGS = {
+    "disturbance every 10th step": dict(disturbance_interval=10),
+    "disturbance on the increment": dict(disturbance_target="increment"),
+    "sensor noise only": dict(disturbance=False),
+}
+
+
+@pytest.mark.parametrize("reading", sorted(READINGS))
+@pytest.mark.parametrize("name", ["qlearning", "ctrace", "boxes_sl"])
+def test_every_reading_of_the_noise_agrees_between_the_env_and_the_runner(name, reading):
+    options = {**ENV_SETTINGS, **READINGS[reading], "start_state": "random"}
+    env = gym.make("NoisyCartPoleBoxes-v0", **options)
+    model = TABULAR_ALGOS[name](env, seed=6, learning_rate=0.5, gamma=0.99, **_kwargs())
+    model.learn(STEPS)
+    run = run_cartpole(name, seed=6, **options, learning_rate=0.5, gamma=0.99, max_total_steps=STEPS,
+                       max_trials=10**6, **_kwargs())
+    assert run.settings["disturbance_interval"] == options.get("disturbance_interval", 1)
+    assert tables_equal(run.table, model.policy.learning_table) and run.trials > 5
+    literal = run_cartpole(name, seed=6, **ENV_SETTINGS, start_state="random", learning_rate=0.5, gamma=0.99,
+                           max_total_steps=STEPS, max_trials=10**6, **_kwargs())
+    assert not tables_equal(run.table, literal.table), "the reading must change the run"
+
+
+@pytest.mark.parametrize("reading", sorted(READINGS))
+def test_robustness_under_every_reading_equals_a_gymnasium_reference(reading):
+    options = {**ENV_SETTINGS, **READINGS[reading]}
+    run = run_cartpole("qlearning", seed=4, **options, temperature=0.05, criterion=300)
+    score = cartpole_robustness(run, "qlearning", seed=9, **options, restarts=6, criterion=300)
+    assert score == _robustness_reference(run.table, 9, 6, 300, **options)[0]
+
+
+def test_the_runner_says_which_cap_ended_a_run():
+    assert run_cartpole("qlearning", seed=0, temperature=0.05, criterion=50).stopped_by == "criterion"
+    assert run_cartpole("qlearning", seed=0, temperature=1.0, max_trials=3).stopped_by == "max_trials"
+    steps = run_cartpole("qlearning", seed=0, temperature=1.0, max_trials=10**6, max_total_steps=500)
+    assert steps.stopped_by == "max_total_steps" and steps.steps == 500 and steps.censored
 
 
 def test_random_start_states_also_agree():
@@ -197,7 +237,7 @@ def test_robustness_equals_a_gymnasium_reference():
     assert 0 < expected < 6 and len(set(lengths)) > 1, "the reference should see balancing and failing restarts"
 
 
-@pytest.mark.parametrize("name", sorted(set(TABULAR_ALGOS) - {"boxes"}))
+@pytest.mark.parametrize("name", sorted(set(TABULAR_ALGOS) - BOXES_LEARNERS))
 def test_nonmarkov_runner_equals_learn(name):
     """BOXES is left out: it refuses the mixed-sign rewards of this problem (by design)."""
     from sb3_traces.runner import run_nonmarkov

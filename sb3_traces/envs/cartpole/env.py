@@ -8,7 +8,9 @@ on, every step draws 8 standard normals (4 for the disturbance, then 4 for the s
 reset 4 (the sensor), after the 4 uniforms of a random start; both sets whichever switch is on, so
 the true trajectory does not depend on ``sensor_noise``. Without noise (level 0, or both switches
 off) a step draws nothing and a reset only a random start's uniforms. The compiled runner
-(``sb3_traces.runner.cartpole``) draws the same, in the same order.
+(``sb3_traces.runner.cartpole``) draws the same, in the same order. The readings of the
+disturbance (``disturbance_interval``, ``disturbance_target``: ``dynamics``) change what is applied,
+never what is drawn.
 
 The env has no time limit of its own: the registered ``TimeLimit`` of 10,000 steps is the paper's
 criterion (one trial balancing 200 s); ``gymnasium.make(id, max_episode_steps=-1)`` removes it.
@@ -27,8 +29,10 @@ from sb3_traces.envs.cartpole.boxes import N_BOXES, cartpole_box_unchecked
 from sb3_traces.envs.cartpole.dynamics import (
     NOISE_DRAWS_PER_STEP,
     cartpole_draws_noise,
+    cartpole_next_step_disturbed,
     cartpole_observe,
     cartpole_params,
+    cartpole_start_trial,
     cartpole_step,
 )
 
@@ -51,7 +55,11 @@ class NoisyCartPoleEnv(CartPoleEnv):
         (model 2: scale ``sigma * sd(v)``, ``state_sd.STATE_SD``).
     :param noise_level: sigma as a fraction, 0.0 to 0.08 in the paper.
     :param sensor_noise: perturb what the agent observes (the true state is untouched).
-    :param disturbance: perturb the true state after every physics step.
+    :param disturbance: perturb the true state after a physics step (every ``disturbance_interval``-th).
+    :param disturbance_interval: k >= 1: the disturbance acts on steps k, 2k, ... of each trial
+        (1, the default: every step, the literal reading; larger k: a labelled alternative reading).
+    :param disturbance_target: ``"state"`` (default: scale ``sigma |v|`` of the new value, the literal
+        reading) or ``"increment"`` (scale ``sigma |dv|`` of the step's change; model 1 only).
     :param reward_mode: ``"failure"`` (r = -1 at failure, else 0; the paper's signal) or
         ``"survival"`` (+1 every step, as gymnasium CartPole, for deep-RL baselines).
     :param start_state: ``"zero"`` (all zeros, as pole.c) or ``"random"`` (uniform +-0.05 per
@@ -65,6 +73,8 @@ class NoisyCartPoleEnv(CartPoleEnv):
         noise_level: float = 0.0,
         sensor_noise: bool = True,
         disturbance: bool = True,
+        disturbance_interval: int = 1,
+        disturbance_target: str = "state",
         reward_mode: str = "failure",
         start_state: str = "zero",
         render_mode: str | None = None,
@@ -76,10 +86,15 @@ class NoisyCartPoleEnv(CartPoleEnv):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
         super().__init__(render_mode=render_mode)
-        self.params = cartpole_params(noise_model, noise_level, disturbance, sensor_noise)
+        self.params = cartpole_params(
+            noise_model, noise_level, disturbance, sensor_noise,
+            disturbance_interval=disturbance_interval, disturbance_target=disturbance_target,
+        )
         self._draws_noise = bool(cartpole_draws_noise(self.params))
         self.noise_model = noise_model
         self.noise_level = float(noise_level)
+        self.disturbance_interval = int(disturbance_interval)
+        self.disturbance_target = disturbance_target
         self.reward_mode = reward_mode
         self.start_state = start_state
 
@@ -101,6 +116,7 @@ class NoisyCartPoleEnv(CartPoleEnv):
             state = np.zeros(4)
         self.state = state
         self.steps_beyond_terminated = None
+        cartpole_start_trial(self.params)
         observation = self._observation(self.np_random.standard_normal(4) if self._draws_noise else _NO_DRAWS[4:])
         if self.render_mode == "human":
             self.render()
@@ -112,7 +128,8 @@ class NoisyCartPoleEnv(CartPoleEnv):
         if self.state is None:
             raise RuntimeError("Call reset() before step()")
         draws = self.np_random.standard_normal(NOISE_DRAWS_PER_STEP) if self._draws_noise else _NO_DRAWS
-        self.state, failed = cartpole_step(self.state, int(action), self.params, draws[:4])
+        disturb = cartpole_next_step_disturbed(self.params)
+        self.state, failed = cartpole_step(self.state, int(action), self.params, draws[:4], disturb)
         terminated = bool(failed)
         if self.reward_mode == "failure":
             reward = -1.0 if terminated else 0.0

@@ -48,6 +48,7 @@ ALGORITHM_DEFAULTS: dict[str, dict[str, Any]] = {
     "q_lambda": {**_BOLTZMANN_LEARNER, "lambda_": 0.9},
     "ahc": {"policy": "ActorCriticTablePolicy", "learning_rate": 0.5, "gamma": 0.95},
     "boxes": {"policy": "BoxesTablePolicy"},
+    "boxes_sl": {"policy": "BoxesTablePolicy"},
 }
 
 #: env id -> run length and callbacks, for every algorithm ("default": rl-zoo3's fallback)
@@ -69,6 +70,7 @@ ENV_RUNS: dict[str, dict[str, Any]] = {
 #: AHC's actor needs two actions or more, which the one-action random walk (a prediction problem) lacks.
 ONLY_ON: dict[str, tuple[str, ...]] = {
     "boxes": ("NoisyCartPoleBoxes-v0", "default"),
+    "boxes_sl": ("NoisyCartPoleBoxes-v0", "default"),
     "ahc": tuple(env_id for env_id in ENV_RUNS if env_id != "RandomWalk21-v0"),
 }
 

@@ -1,0 +1,3 @@
+from sb3_traces.boxes_sl.boxes_sl import BoxesSammutLaw
+
+__all__ = ["BoxesSammutLaw"]
