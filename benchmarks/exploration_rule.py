@@ -36,3 +36,38 @@ def choose_temperatures(
     sign = 1.0 if higher_is_better else -1.0
     chosen = {name: max(by_t, key=lambda t: (sign * by_t[t], t)) for name, by_t in means.items()}
     return chosen, means
+
+
+def choice_stability(
+    records: list[dict[str, Any]],
+    score: Callable[[dict[str, Any]], float],
+    higher_is_better: bool = True,
+    statistic: Callable[[list[float]], float] = np.mean,
+    resamples: int = 1000,
+    seed: int = 0,
+) -> dict[str, dict[float, float]]:
+    """How stable the rule's choice is: the share of bootstrap resamples of the tuning seeds in which
+    the rule (:func:`choose_temperatures`, same tie-break) picks each T, per algorithm. A resample
+    draws seeds with replacement, the same seeds for every T (a seed's runs share its draws).
+
+    :param records: the tuning records (each with ``key["seed"]``)
+    :param score, higher_is_better, statistic: as :func:`choose_temperatures`
+    :param resamples: bootstrap resamples
+    :param seed: seed of the resampling
+    """
+    by_seed: dict[str, dict[float, dict[int, float]]] = defaultdict(lambda: defaultdict(dict))
+    for record in records:
+        temperature = float(record["key"]["settings"]["hyper"]["temperature"])
+        by_seed[record["key"]["algorithm"]][temperature][int(record["key"]["seed"])] = score(record)
+    rng = np.random.default_rng(seed)
+    sign = 1.0 if higher_is_better else -1.0
+    shares: dict[str, dict[float, float]] = {}
+    for name, by_t in by_seed.items():
+        seeds = sorted(set.intersection(*(set(v) for v in by_t.values())))
+        counts = dict.fromkeys(sorted(by_t), 0)
+        for _ in range(resamples):
+            drawn = rng.choice(seeds, size=len(seeds))
+            value = {t: float(statistic([by_t[t][s] for s in drawn])) for t in by_t}
+            counts[max(value, key=lambda t: (sign * value[t], t))] += 1
+        shares[name] = {t: c / resamples for t, c in counts.items()}
+    return shares

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from benchmarks.cartpole import censored_median
+from benchmarks.cartpole_analysis import censored_median, order_statistic_rank, ratio
 from benchmarks.exploration_rule import choose_temperatures
 from benchmarks.hexapod import per_window, steps_to_level
 from benchmarks.nonmarkov_reference import (
@@ -74,11 +74,37 @@ def test_exploration_rule_picks_each_learner_its_best_and_breaks_ties_towards_ex
     assert chosen_median["q"] == 0.1
 
 
-def test_censored_runs_count_as_never_learning():
-    results = [{"censored": False, "trials_to_criterion": t} for t in (10, 20, 30)] + [{"censored": True}] * 2
-    median, low, high = censored_median(results)
-    assert (median, low) == (30.0, 20.0) and math.isinf(high)
-    assert math.isinf(censored_median([{"censored": True}] * 3)[0])
+def _runs(learnt=(), censored=()):
+    return ([{"censored": False, "trials_to_criterion": t, "trials": t} for t in learnt]
+            + [{"censored": True, "trials_to_criterion": None, "trials": t, "stopped_by": "max_total_steps"} for t in censored])
+
+
+def test_a_censored_median_is_bracketed_by_its_lower_bounds():
+    """Learnt 10, 20, 30; censored after 5 and 100 trials: lower bounds 5 10 20 30 100 (median 20),
+    with the censored at +inf 10 20 30 inf inf (median 30). Five runs are too few for a 95 % interval."""
+    median = censored_median(_runs((10, 20, 30), (5, 100)))
+    assert (median.low, median.high, median.n_censored, median.caps) == (20.0, 30.0, 2, ("max_total_steps",))
+    assert not median.exact and not median.censored and (median.ci_low, median.ci_high) == (0.0, math.inf)
+    assert median.text(interval=False) == "20-30 (2/5 c)"
+    all_censored = censored_median(_runs((), (1000, 2000, 3000)))
+    assert all_censored.censored and all_censored.low == 2000 and all_censored.text() == "≥ 2,000 (3/3 c)"
+
+
+def test_median_intervals_are_the_binomial_order_statistics():
+    # P(Bin(20, 1/2) <= 5) = 0.0207 <= 0.025 < P(<= 6) = 0.0577; P(Bin(10, 1/2) <= 1) = 0.0107 < 0.025 < 0.0547
+    assert order_statistic_rank(20) == 6 and order_statistic_rank(10) == 2 and order_statistic_rank(5) == 0
+    median = censored_median(_runs(range(1, 21)))
+    assert (median.low, median.ci_low, median.ci_high) == (10.5, 6.0, 15.0) and median.exact
+    with_censored = censored_median(_runs(range(1, 15), (500,) * 6))
+    assert with_censored.ci_high == math.inf and with_censored.ci_low == 6.0
+
+
+def test_ratios_of_censored_medians_are_bounds():
+    fast, slow_censored = censored_median(_runs((10,) * 10)), censored_median(_runs((), (5000,) * 10))
+    assert ratio(slow_censored, fast).text().startswith("≥ 500x")
+    assert ratio(fast, slow_censored).text() == "≤ 0.002x"
+    assert ratio(slow_censored, slow_censored).text() == "unknown (both censored)"
+    assert ratio(censored_median(_runs((1000,) * 10)), fast).text() == "100x [100-100]"
 
 
 def test_hexapod_windows_and_level():
