@@ -42,6 +42,7 @@ sweep resumes::
 from __future__ import annotations
 
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -98,6 +99,10 @@ READING_WHY = {
                                     "the integrated rates), proportional to that change",
 }
 CAPS = {"max_trials": 1_000_000, "max_steps": 50_000_000}
+#: tuning runs use seeds from here on (the reported ones are 0-19)
+TUNING_SEEDS_FROM = 100
+#: the levels of the summary in REPORT.md
+HEADLINE_LEVELS = _levels(0.0, 0.01, 0.02, 0.03, 0.04, 0.08)
 #: the SB3 baselines' protocol when they were run (kept, not rerun)
 DEEP_CAPS = {"max_trials": 5_000, "max_steps": 500_000}
 
@@ -105,8 +110,8 @@ SCALES: dict[str, dict[str, Any]] = {
     "quick": {
         "caps": {"max_trials": 1_000, "max_steps": 300_000},
         "levels": {"proportional": (0.0, 0.04), "normalised": (0.0, 0.04)}, "seeds": range(2),
-        "tuning": {"temperatures": (0.005, 0.02), "seeds": range(100, 102)},
-        "readings": {"levels": (0.04,), "seeds": range(1)},
+        "tuning": {"temperatures": (0.005, 0.02), "seeds": range(TUNING_SEEDS_FROM, TUNING_SEEDS_FROM + 2)},
+        "readings": {"levels": (0.0, 0.04), "seeds": range(1)},
         "zero_start": {"levels": {"proportional": (0.0,)}, "seeds": range(1)},
         "temperature": {"cells": {("literal", "normalised"): (0.04,)}, "seeds": range(1)},
         "deep": {"runs": {"dqn": {"seeds": range(1), "levels": (0.0,)}}, "caps": {"max_trials": 1_000, "max_steps": 3_000}},
@@ -114,7 +119,8 @@ SCALES: dict[str, dict[str, Any]] = {
     "paper": {
         "caps": CAPS, "levels": PAPER_LEVELS, "seeds": range(20),
         # the grid brackets every learner's best T (0.005 was the smallest of a first grid, on 10 seeds)
-        "tuning": {"temperatures": (0.001, 0.002, 0.005, 0.01, 0.02, 0.05), "seeds": range(100, 120)},
+        "tuning": {"temperatures": (0.001, 0.002, 0.005, 0.01, 0.02, 0.05),
+                   "seeds": range(TUNING_SEEDS_FROM, TUNING_SEEDS_FROM + 20)},
         "readings": {"levels": _levels(0.0, 0.02, 0.04, 0.06, 0.08), "seeds": range(10)},
         "zero_start": {"levels": {"proportional": _levels(0.0, 0.02), "normalised": _levels(0.0, 0.04, 0.08)},
                        "seeds": range(10)},
@@ -148,9 +154,11 @@ def settings(reading: str, model: str, level: float, start_state: str, caps: dic
 
 
 def run_tabular(key: dict[str, Any]) -> dict[str, Any]:
-    """One compiled learning run to the criterion (or a cap), then the frozen robustness test."""
+    """One compiled learning run to the criterion (or a cap), then the frozen robustness test; the
+    result includes the run's CPU seconds (``cpu_s``: the machine is shared, so wall time overstates)."""
     from sb3_traces.runner import cartpole_robustness, run_cartpole
 
+    start = time.process_time()
     s = key["settings"]
     env = dict(s["env"])
     start_state = env.pop("start_state")
@@ -164,7 +172,8 @@ def run_tabular(key: dict[str, Any]) -> dict[str, Any]:
             run, key["algorithm"], ROBUSTNESS_SEED + key["seed"], **env, restarts=RESTARTS, criterion=CRITERION,
         )
     return {"trials_to_criterion": run.trials_to_criterion, "censored": run.censored, "stopped_by": run.stopped_by,
-            "trials": run.trials, "steps": run.steps, "robustness": robustness}
+            "trials": run.trials, "steps": run.steps, "robustness": robustness,
+            "cpu_s": round(time.process_time() - start, 3)}
 
 
 def run_cartpole_key(key: dict[str, Any]) -> dict[str, Any]:
@@ -254,8 +263,13 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
     config = SCALES[scale]
     tuning = options.run(run_cartpole_key, tuning_keys(config), out / "tuning.jsonl", "cart-pole tuning runs")
     chosen, _ = choose(tuning)
-    primary = options.run(run_cartpole_key, primary_keys(config, chosen), out / "results.jsonl", "cart-pole runs")
+    primary_grid = primary_keys(config, chosen)
+    # first pass: the primary grid's first half of the seeds, then the variants, then the rest; a
+    # sweep stopped early has every study at the variants' number of seeds
+    first_half = [k for k in primary_grid if k["seed"] < config["seeds"][len(config["seeds"]) // 2]]
+    options.run(run_cartpole_key, first_half, out / "results.jsonl", "cart-pole runs, first half of the seeds")
     variants = options.run(run_cartpole_key, variant_keys(config, chosen), out / "variants.jsonl", "cart-pole variants")
+    primary = options.run(run_cartpole_key, primary_grid, out / "results.jsonl", "cart-pole runs")
     deep = options.run(run_cartpole_key, deep_keys(config), out / "deep_results.jsonl", "cart-pole SB3 baselines")
     write_report(scale, out, tuning, primary, variants, deep)
     return [*tuning, *primary, *variants, *deep]

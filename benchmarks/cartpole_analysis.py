@@ -137,5 +137,5 @@ def quartile_ratio(results: Iterable[dict[str, Any]]) -> float:
     """Upper over lower quartile of the learning times (censored runs at +inf): the spread over seeds."""
     trials, censored = lower_bounds(results)
     upper = np.where(censored, np.inf, trials)
-    q1, q3 = np.quantile(upper, [0.25, 0.75])
-    return float(q3 / q1) if q1 > 0 else math.inf
+    q1, q3 = np.quantile(upper, [0.25, 0.75], method="lower")  # no interpolation towards a censored +inf
+    return math.inf if math.isinf(q3) or q1 <= 0 else float(q3 / q1)

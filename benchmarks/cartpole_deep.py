@@ -80,5 +80,6 @@ def run_deep_cartpole(key: dict[str, Any], criterion: int, restarts: int) -> dic
         seeds = [1_000_000 + key["seed"] * restarts + restart for restart in range(restarts)]
         robustness = deep_robustness(model, env_kwargs, seeds, criterion)
     trials = stop.trials_ended + (0 if censored else 1)
-    return {"trials_to_criterion": stop.trials_to_criterion, "censored": censored, "trials": trials,
-            "steps": int(model.num_timesteps), "robustness": robustness}
+    stopped_by = "criterion" if not censored else "max_trials" if stop.trials_ended >= s["max_trials"] else "max_total_steps"
+    return {"trials_to_criterion": stop.trials_to_criterion, "censored": censored, "stopped_by": stopped_by,
+            "trials": trials, "steps": int(model.num_timesteps), "robustness": robustness}

@@ -40,6 +40,27 @@ def chosen_temperatures(tuning: list[dict[str, Any]]) -> dict[str, float]:
     return cartpole.choose(tuning)[0]
 
 
+def seeds_of(records) -> list[int]:
+    return sorted({r["key"]["seed"] for r in records})
+
+
+def split(records: list[dict[str, Any]]) -> tuple[list, list, list, list]:
+    """``(tuning, primary, variants, deep)`` from the records ``cartpole.run`` returns: tuning runs by
+    their seeds, the primary grid = the literal reading from random starts with the rule's T."""
+    deep = [r for r in records if r["key"]["domain"] == cartpole.DEEP_DOMAIN]
+    tabular = [r for r in records if r["key"]["domain"] == cartpole.DOMAIN]
+    tuning = [r for r in tabular if r["key"]["seed"] >= cartpole.TUNING_SEEDS_FROM]
+    chosen = chosen_temperatures(tuning)
+
+    def is_primary(record) -> bool:
+        s, name = record["key"]["settings"], record["key"]["algorithm"]
+        return (s["reading"] == "literal" and s["env"]["start_state"] == "random"
+                and (name in cartpole.OWN_EXPLORATION or s["hyper"]["temperature"] == chosen[name]))
+
+    reported = [r for r in tabular if r["key"]["seed"] < cartpole.TUNING_SEEDS_FROM]
+    return tuning, [r for r in reported if is_primary(r)], [r for r in reported if not is_primary(r)], deep
+
+
 def all_conditions(primary, variants, chosen) -> dict[tuple[str, str, str], Condition]:
     return conditions([*primary, *variants], chosen)
 

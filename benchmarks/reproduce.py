@@ -15,7 +15,6 @@ over seeds); at the paper scale it appends the discussion in ``benchmarks/discus
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from pathlib import Path
@@ -52,6 +51,15 @@ def _comparison(claim: str, values: dict[str, list[float]], a: str, b: str, unit
     better, worse = ("lower", "higher") if lower_is_better else ("higher", "lower")
     label = {better: "agrees", worse: "disagrees (the other way round)"}.get(outcome, "no clear difference")
     return [claim, measured, label]
+
+
+def worker_time(seconds: float) -> str:
+    """A total of runs' wall times in the largest unit that reads well (hours, minutes or seconds)."""
+    if seconds >= 3600:
+        return f"{seconds / 3600:.1f} worker-hours"
+    if seconds >= 60:
+        return f"{seconds / 60:.1f} worker-minutes"
+    return f"{seconds:.1f} worker-seconds"
 
 
 def nonmarkov_section(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
@@ -123,63 +131,53 @@ def hexapod_section(records: list[dict[str, Any]]) -> tuple[list[str], list[list
     return lines, claims
 
 
-def _median_text(cell: list[dict[str, Any]] | None) -> str:
-    """A cell's median trials to criterion as text: "censored" past the cap, "-" if not run."""
-    if not cell:
-        return "-"
-    median = cartpole.censored_median(cell)[0]
-    return "censored" if math.isinf(median) else f"{median:.0f}"
-
-
 def cartpole_section(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
-    tabular = [r for r in records if r["key"]["domain"] == cartpole.DOMAIN]
-    seeds = sorted({r["key"]["seed"] for r in tabular})
-    levels = sorted({r["key"]["settings"]["noise_level"] for r in tabular})
-    shown = sorted({levels[0], levels[len(levels) // 2], levels[-1]})
+    """Section 1: the headline learning times and robustness of the primary grid, the full claims
+    table (every claim per reading, model and temperature); the main table gets the primary rows and
+    each reading's "orders of magnitude at 8 %" row."""
+    from benchmarks import cartpole_report
+
+    tuning, primary, variants, deep = cartpole_report.split(records)
+    chosen = cartpole.choose(tuning)[0]
+    found = cartpole_report.claims(primary, variants, chosen)
+    names = cartpole_report.learner_names(primary)
     rows = []
-    robustness: dict[str, dict[str, list[float]]] = {}
-    censored_share: dict[str, dict[str, list[float]]] = {}
-    for model in cartpole.NOISE_MODELS:
-        in_model = [r for r in tabular if r["key"]["settings"]["noise_model"] == model]
-        robustness[model] = _by_algorithm(in_model, lambda r: r["result"]["robustness"])
-        censored_share[model] = _by_algorithm(in_model, lambda r: float(r["result"]["censored"]))
-        grouped = cartpole.cells(in_model)
-        for name in robustness[model]:
-            medians = [_median_text(grouped[(name, model, level)]) for level in shown]
-            rows.append([model, name, *medians, f"{int(sum(censored_share[model][name]))}/{len(censored_share[model][name])}",
-                         format_ci(robustness[model][name], 1)])
-    deep = cartpole.cells([r for r in records if r["key"]["domain"] == cartpole.DEEP_DOMAIN])
-    for model, name in sorted({(m, n) for n, m, _ in deep}):
-        runs = [r for (n, m, _), results in deep.items() if (n, m) == (name, model) for r in results]
-        rows.append([model, f"{name} (SB3)",
-                     *[_median_text(deep.get((name, model, level))) for level in shown],
-                     f"{sum(r['censored'] for r in runs)}/{len(runs)}", format_ci([r["robustness"] for r in runs], 1)])
+    for condition in cartpole_report.primary_conditions(primary, chosen):
+        shown = [level for level in cartpole.HEADLINE_LEVELS if level in condition.levels()]
+        for name in names:
+            medians = [condition.median(name, level) for level in shown]
+            robust = [format_ci(condition.robustness(name, [level]), 1) for level in (shown[0], shown[-1])]
+            rows.append([condition.label, cartpole_report.display(name),
+                         *[m.text(interval=False) if m else "-" for m in medians], *robust])
+        header_levels = shown
+    caps = primary[0]["key"]["settings"]
     lines = [
         "## 1. Noisy pole-and-cart",
         "",
-        f"{len(tabular):,} tabular runs ({len(seeds)} seeds per cell, noise {levels[0]:.0%}-{levels[-1]:.0%}), "
-        "sensor noise and disturbance both on; censored = no 10,000-step trial before the cap. "
-        "SB3 rows: the continuous-observation env with +1 per step, the same criterion and robustness test, fewer "
-        "seeds and levels (cartpole/report.md gives them and the caps; '-': level not run); their last two columns cover just those runs. "
-        "Per-level tables, the temperature choice and the SB3 baselines: [cartpole/report.md](cartpole/report.md).",
+        f"{len(primary):,} primary runs: the literal reading of the noise (sensor noise and a disturbance of the true "
+        f"state every step), both noise models, {len(cartpole_report.seeds_of(primary))} seeds per cell, random start "
+        f"states, caps {caps['max_trials']:,} trials or {caps['max_steps']:,} steps; {len(variants):,} variant runs "
+        "(alternative readings on model 1, the zero start, the temperature). "
+        + cartpole_report.CENSORED + " Per-level tables, the exploration rule, every variant and the SB3 baselines "
+        "(an earlier protocol): [cartpole/report.md](cartpole/report.md).",
         "",
-        markdown_table(["noise model", "algorithm", *[f"median trials, {level:.0%}" for level in shown],
-                        "censored runs (all levels)", "robustness (all levels, mean ± CI)"], rows),
+        markdown_table(["reading, model", "algorithm", *[f"median trials, {level:.0%}" for level in header_levels],
+                        f"robustness {header_levels[0]:.0%}", f"robustness {header_levels[-1]:.0%}"], rows),
         "",
         "![learning time](cartpole/learning_time.png)",
         "",
         "![robustness](cartpole/robustness.png)",
         "",
+        "### The paper's claims, per reading, model and temperature",
+        "",
+        "Thresholds (ours; the claims are qualitative) in `benchmarks/cartpole_claims.py`.",
+        "",
+        markdown_table(["claim", "reading, model", "measured", "verdict"], [c.row() for c in found]),
+        "",
     ]
-    claims = []
-    for model in cartpole.NOISE_MODELS:
-        for learner in ("ptrace", "ctrace", "qtrace"):
-            claims.append(_comparison(f"Cart-pole ({model}): {learner} is more robust to noise than 1-step QL",
-                                      robustness[model], learner, "qlearning", "restarts of 20", 2))
-        claims.append(_comparison(f"Cart-pole ({model}): C-Trace reaches the criterion more often than 1-step QL",
-                                  censored_share[model], "ctrace", "qlearning", "share of runs censored", 2,
-                                  lower_is_better=True))
-    return lines, claims
+    headline = [c for c in found if c.condition.startswith("literal") and "T =" not in c.condition
+                and "zero start" not in c.condition or c.claim.startswith("(1) at 8 %")]
+    return lines, [[f"Cart-pole ({c.condition}): {c.claim}", c.measured, c.verdict] for c in headline]
 
 
 def study4_section(report: Path, out: Path) -> list[str]:
@@ -204,7 +202,7 @@ def write_summary(
     scale: str, out: Path, results: dict[str, list[dict[str, Any]]], elapsed: float, study4_report: Path | None = None
 ) -> str:
     sections, claims = [], []
-    run_hours = sum(r["elapsed_s"] for records in results.values() for r in records) / 3600
+    run_seconds = sum(r["elapsed_s"] for records in results.values() for r in records)
     for name, section in (("cartpole", cartpole_section), ("nonmarkov", nonmarkov_section), ("hexapod", hexapod_section)):
         if results.get(name):
             lines, found = section(results[name])
@@ -214,7 +212,7 @@ def write_summary(
         f"# Reproducing Pendrith & Ryan (ICML 1996): {scale} scale",
         "",
         f"Made by `python -m benchmarks.reproduce --scale {scale}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; "
-        f"this invocation {elapsed / 60:.1f} min, the main runs {run_hours:.1f} worker-hours in all, measured per run on a "
+        f"this invocation {elapsed / 60:.1f} min, the runs {worker_time(run_seconds)} in all, measured per run on a "
         "2-core machine shared with other jobs). Every run is seeded; the raw "
         "per-run results are the `results.jsonl` files next to each experiment's report. Intervals are two-sided "
         "Student-t 95 % intervals over seeds (differences: Welch).",

@@ -47,17 +47,18 @@ def test_side_by_side_robustness_counts_what_one_at_a_time_counts():
 def test_learning_stops_on_the_step_the_first_trial_reaches_the_criterion(algorithm):
     result = run_deep_cartpole(_key(algorithm, max_trials=100, max_steps=10_000), criterion=5, restarts=3)
     # every cart-pole trial from rest lasts longer than 5 steps, so the first one is the criterion trial
-    assert result == {"trials_to_criterion": 1, "censored": False, "trials": 1, "steps": 5, "robustness": 3}
+    assert result == {"trials_to_criterion": 1, "censored": False, "stopped_by": "criterion", "trials": 1, "steps": 5,
+                      "robustness": 3}
 
 
 @pytest.mark.parametrize("algorithm", ["dqn", "ppo"])
 def test_trial_cap_censors_the_run(algorithm):
     result = run_deep_cartpole(_key(algorithm, max_trials=4, max_steps=100_000), criterion=10_000, restarts=3)
     assert result["censored"] and result["trials_to_criterion"] is None and result["robustness"] == 0
-    assert result["trials"] == 4 and 4 * 8 <= result["steps"] < 4 * 200
+    assert result["trials"] == 4 and 4 * 8 <= result["steps"] < 4 * 200 and result["stopped_by"] == "max_trials"
 
 
 def test_step_cap_is_exact_even_mid_rollout():
     # PPO's rollout is 64 steps at this budget; the cap still stops it on step 50
     result = run_deep_cartpole(_key("ppo", max_trials=1_000, max_steps=50), criterion=10_000, restarts=3)
-    assert result["censored"] and result["steps"] == 50
+    assert result["censored"] and result["steps"] == 50 and result["stopped_by"] == "max_total_steps"

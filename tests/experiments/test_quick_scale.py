@@ -47,16 +47,29 @@ def test_hexapod_quick(tmp_path):
 def test_cartpole_quick(tmp_path):
     records = cartpole.run("quick", tmp_path, SERIAL)
     report = (tmp_path / "report.md").read_text()
-    assert "### Noise model: proportional" in report and "### Noise model: normalised" in report
-    assert _is_png(tmp_path / "learning_time.png") and _is_png(tmp_path / "robustness.png")
+    assert "### literal, model 1" in report and "### literal, model 2" in report and "chosen T" in report
+    for figure in ("learning_time", "robustness", "readings_learning_time", "readings_robustness"):
+        assert _is_png(tmp_path / f"{figure}.png")
     names = {r["key"]["algorithm"] for r in records}
-    assert {"boxes", "ahc", "qlearning", "ptrace", "qtrace", "ctrace", "dqn"} <= names
+    assert {"boxes_sl", "boxes", "ahc", "qlearning", "ptrace", "qtrace", "ctrace", "dqn"} <= names
     for record in records:
-        result = record["result"]
-        assert result["censored"] == (result["trials_to_criterion"] is None)
-        assert 0 <= result["robustness"] <= cartpole.RESTARTS
-        if result["censored"]:
-            assert result["robustness"] == 0
+        result, key = record["result"], record["key"]
+        assert result["censored"] == (result["trials_to_criterion"] is None) == (result["stopped_by"] != "criterion")
+        assert result["stopped_by"] in ("criterion", "max_trials", "max_total_steps")
+        assert 0 <= result["robustness"] <= cartpole.RESTARTS and (result["robustness"] == 0 or not result["censored"])
+        if key["domain"] == cartpole.DOMAIN:
+            caps = key["settings"]
+            assert {"learning_rate", "gamma", "q_init", "temperature"} <= set(caps["hyper"])  # every setting explicit
+            assert result["steps"] <= caps["max_steps"] and result["trials"] <= caps["max_trials"]
+            if result["stopped_by"] == "max_trials":
+                assert result["trials"] == caps["max_trials"]
+            if result["stopped_by"] == "max_total_steps":
+                assert result["steps"] == caps["max_steps"]
+    # the readings differ only in the noise: at 0 % each variant run equals its primary twin
+    check = next(line for line in report.splitlines() if line.startswith("Check: at 0 %"))
+    same, compared = (int(w) for w in check.split("reading is the same task; ")[1].split(" variant")[0].split(" of "))
+    assert compared > 0 and same == compared
+    assert cartpole.run("quick", tmp_path, SERIAL) == records  # resumed: nothing rerun
 
 
 @pytest.mark.slow
