@@ -112,12 +112,20 @@ class Ratio:
         if self.low == 0.0 and math.isinf(self.high):
             return "unknown (both censored)"
         if self.low == 0.0:
-            return f"≤ {self.high:,.3g}x"
+            return f"≤ {significant(self.high)}x"
         if math.isinf(self.high):
-            return f"≥ {self.low:,.3g}x"
-        core = f"{self.low:,.3g}x" if self.low == self.high else f"{self.low:,.3g}-{self.high:,.3g}x"
-        high = "∞" if math.isinf(self.ci_high) else f"{self.ci_high:,.3g}"
-        return f"{core} [{self.ci_low:,.3g}-{high}]"
+            return f"≥ {significant(self.low)}x"
+        core = f"{significant(self.low)}x" if self.low == self.high else f"{significant(self.low)}-{significant(self.high)}x"
+        high = "∞" if math.isinf(self.ci_high) else significant(self.ci_high)
+        return f"{core} [{significant(self.ci_low)}-{high}]"
+
+
+def significant(x: float) -> str:
+    """Three significant digits, thousands separated, never in exponent form (1,990; 4.56; 0.00123)."""
+    if x == 0.0 or not math.isfinite(x):
+        return f"{x:g}"
+    digits = 2 - math.floor(math.log10(abs(x)))
+    return f"{round(x, digits):,.{max(digits, 0)}f}"
 
 
 def _over(a: float, b: float) -> float:

@@ -283,7 +283,7 @@ def boxes_least_robust(condition: Condition) -> list[Claim]:
     """(4) BOXES is the least robust below 5 %; AHC lies between BOXES and QL, Q-Trace, P-Trace."""
     names = [n for n in (*PAPER_LEARNERS, "boxes") if condition.levels(n)]
     levels = [level for level in condition.levels() if level < BOXES_BELOW]
-    if PAPER_BOXES not in names or "ahc" not in names or not levels or not condition.has(names, levels):
+    if not set(PAPER_LEARNERS) <= set(names) or not levels or not condition.has(names, levels):
         return []
     means = {n: float(np.mean(condition.robustness(n, levels))) for n in names}
     shown = f"mean robustness below 5 % ({len(levels)} levels): " + ", ".join(
@@ -315,11 +315,12 @@ def models_similar(model_1: Condition, model_2: Condition) -> Claim | None:
                 one_sided.append(f"{display(n)} {level:.1%}")
             else:
                 worst = max(worst, a.high / b.low, b.high / a.low)
-    learn = {label: sum(not c.median(n, TOP_LEVEL).censored for n in names if c.results(n, TOP_LEVEL))
-             for label, c in (("model 1", model_1), ("model 2", model_2))}
-    measured = (f"learners whose median is known at 8 %: model 1 {learn['model 1']}/{len(names)}, model 2 "
-                f"{learn['model 2']}/{len(names)}; largest factor between the models' medians where both are known: "
-                f"{worst:.3g}x")
+    measured = f"largest factor between the models' medians where both are known: {worst:.3g}x"
+    if TOP_LEVEL in common:
+        learn = {label: sum(not c.median(n, TOP_LEVEL).censored for n in names)
+                 for label, c in (("model 1", model_1), ("model 2", model_2))}
+        measured = (f"learners whose median is known at 8 %: model 1 {learn['model 1']}/{len(names)}, model 2 "
+                    f"{learn['model 2']}/{len(names)}; {measured}")
     if one_sided:
         measured += (f"; median censored in one model only: {len(one_sided)} (learner, level) cells "
                      f"({', '.join(one_sided[:6])}{', ...' if len(one_sided) > 6 else ''})")

@@ -46,7 +46,10 @@ def _learning_time_panel(axis, condition: Condition, names: list[str], colors: d
                 continue
             xs.append(x)
             known_y.append(median.low)
-            high = median.ci_high if math.isfinite(median.ci_high) else median.low
+            if median.ci_low == 0.0:  # too few runs for an interval
+                known_err.append((0.0, 0.0))
+                continue
+            high = median.ci_high if math.isfinite(median.ci_high) else median.low  # (an infinite end: not drawn)
             known_err.append((median.low - median.ci_low, high - median.low))
         color = colors[name]
         if xs:

@@ -102,7 +102,7 @@ def test_median_intervals_are_the_binomial_order_statistics():
 def test_ratios_of_censored_medians_are_bounds():
     fast, slow_censored = censored_median(_runs((10,) * 10)), censored_median(_runs((), (5000,) * 10))
     assert ratio(slow_censored, fast).text().startswith("≥ 500x")
-    assert ratio(fast, slow_censored).text() == "≤ 0.002x"
+    assert ratio(fast, slow_censored).text() == "≤ 0.00200x"
     assert ratio(slow_censored, slow_censored).text() == "unknown (both censored)"
     assert ratio(censored_median(_runs((1000,) * 10)), fast).text() == "100x [100-100]"
 
