@@ -115,6 +115,7 @@ SCALES: dict[str, dict[str, Any]] = {
         "zero_start": {"levels": {"proportional": (0.0,)}, "seeds": range(1)},
         "temperature": {"cells": {("literal", "normalised"): (0.04,)}, "seeds": range(1)},
         "deep": {"runs": {"dqn": {"seeds": range(1), "levels": (0.0,)}}, "caps": {"max_trials": 1_000, "max_steps": 3_000}},
+        "rounds": ((1, 1), (2, 1)),
     },
     "paper": {
         "caps": CAPS, "levels": PAPER_LEVELS, "seeds": range(20),
@@ -135,6 +136,9 @@ SCALES: dict[str, dict[str, Any]] = {
                           "dqn": {"seeds": range(2), "levels": _levels(0.0, 0.02, 0.04, 0.06, 0.08)},
                           "a2c": {"seeds": range(1), "levels": _levels(0.0, 0.02, 0.04, 0.06, 0.08)}},
                  "caps": DEEP_CAPS},
+        # (primary seeds, variant seeds) per round: on the shared machine the whole grid may not
+        # fit the CPU budget, and fewer seeds on every cell beat cells with none
+        "rounds": ((6, 3), (10, 5), (20, 10)),
     },
 }
 
@@ -264,12 +268,16 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
     tuning = options.run(run_cartpole_key, tuning_keys(config), out / "tuning.jsonl", "cart-pole tuning runs")
     chosen, _ = choose(tuning)
     primary_grid = primary_keys(config, chosen)
-    # first pass: the primary grid's first half of the seeds, then the variants, then the rest; a
-    # sweep stopped early has every study at the variants' number of seeds
-    first_half = [k for k in primary_grid if k["seed"] < config["seeds"][len(config["seeds"]) // 2]]
-    options.run(run_cartpole_key, first_half, out / "results.jsonl", "cart-pole runs, first half of the seeds")
-    variants = options.run(run_cartpole_key, variant_keys(config, chosen), out / "variants.jsonl", "cart-pole variants")
+    variant_grid = variant_keys(config, chosen)
+    # in rounds of seeds (config["rounds"]: the primary grid up to p seeds, then the variants up to v),
+    # so that a sweep stopped early has every cell with its first seeds
+    for primary_seeds, variant_seeds in config["rounds"]:
+        for grid, seeds, path, what in ((primary_grid, primary_seeds, "results.jsonl", "runs"),
+                                        (variant_grid, variant_seeds, "variants.jsonl", "variants")):
+            options.run(run_cartpole_key, [k for k in grid if k["seed"] < seeds], out / path,
+                        f"cart-pole {what}, seeds 0-{seeds - 1}")
     primary = options.run(run_cartpole_key, primary_grid, out / "results.jsonl", "cart-pole runs")
+    variants = options.run(run_cartpole_key, variant_grid, out / "variants.jsonl", "cart-pole variants")
     deep = options.run(run_cartpole_key, deep_keys(config), out / "deep_results.jsonl", "cart-pole SB3 baselines")
     write_report(scale, out, tuning, primary, variants, deep)
     return [*tuning, *primary, *variants, *deep]

@@ -1,7 +1,7 @@
-"""SB3's DQN and PPO on the noisy pole-and-cart, under the tabular runs' protocol (EXPERIMENTS.md,
-domain 1).
+"""SB3's DQN and PPO on the noisy pole-and-cart, under the tabular runs' protocol
+(docs/experiments.md, "Noisy pole-and-cart").
 
-They learn ``NoisyCartPole-v0`` (the four continuous variables, +1 per step, as the spec offers for
+They learn ``NoisyCartPole-v0`` (the four continuous variables, +1 per step, the usual reward for
 deep RL) with the same caps as the tabular learners: learning stops on the step the first trial
 balances ``criterion`` steps (the learning time), or when ``max_trials`` trials or ``max_steps``
 steps are spent (censored). The policy is then frozen, and its deterministic action is tested on

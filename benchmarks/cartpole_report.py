@@ -1,8 +1,14 @@
-"""The cart-pole experiment's report (``report.md``) and figures, from its results files."""
+"""The cart-pole experiment's report (``report.md``) and figures, from its results files.
+
+``python -m benchmarks.cartpole_report --scale paper`` rewrites them, and the cart-pole parts of
+``REPORT.md``, from the runs on file without running anything (for a sweep stopped early)."""
 
 from __future__ import annotations
 
+import argparse
+import json
 import math
+import sys
 from collections import Counter
 from pathlib import Path
 from typing import Any
@@ -192,9 +198,14 @@ def deep_section(deep: list[dict[str, Any]]) -> list[str]:
             markdown_table(["algorithm", "model", "metric", *[f"{level:.0%}" for level in levels]], rows), ""]
 
 
+def _outcome(result: dict[str, Any]) -> dict[str, Any]:
+    """A run's result without its CPU time (which varies with the machine's load)."""
+    return {k: v for k, v in result.items() if k != "cpu_s"}
+
+
 def readings_agree_at_zero(primary, variants) -> str:
     """The readings differ only in the noise: at level 0 their runs must be identical (a check)."""
-    literal = {(r["key"]["algorithm"], r["key"]["seed"], str(r["key"]["settings"]["hyper"])): r["result"]
+    literal = {(r["key"]["algorithm"], r["key"]["seed"], str(r["key"]["settings"]["hyper"])): _outcome(r["result"])
                for r in primary if r["key"]["settings"]["env"]["noise_level"] == 0.0}
     compared = same = 0
     for r in variants:
@@ -204,7 +215,7 @@ def readings_agree_at_zero(primary, variants) -> str:
         twin = literal.get((r["key"]["algorithm"], r["key"]["seed"], str(r["key"]["settings"]["hyper"])))
         if twin is not None:
             compared += 1
-            same += twin == r["result"]
+            same += twin == _outcome(r["result"])
     return (f"Check: at 0 % every reading is the same task; {same} of {compared} variant runs at 0 % equal the primary "
             "run with the same learner, seed and settings." if compared else "")
 
@@ -307,3 +318,45 @@ def temperature_tables(variants, chosen) -> list[str]:
             "The Boltzmann learners at the claim temperatures (0.01, 0.02) other than the rule's choice; median trials "
             "to criterion per level (censored / runs).", "",
             markdown_table(["reading", "model", "learner", "T", "median trials per level"], rows), ""]
+
+
+def recorded(scale: str, out: Path) -> list[dict[str, Any]]:
+    """The records of ``out``'s results files that belong to ``scale``'s grid, in the order
+    ``cartpole.run`` returns them (tuning, primary, variants, SB3): what a sweep has finished so far."""
+    from sb3_traces.sweep.grid import run_id
+
+    config = cartpole.SCALES[scale]
+
+    def on_file(name: str, keys: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        path = out / name
+        if not path.exists():
+            return []
+        by_id = {run_id(record["key"]): record for record in map(json.loads, path.read_text().splitlines())}
+        return [by_id[i] for i in map(run_id, keys) if i in by_id]
+
+    tuning = on_file("tuning.jsonl", cartpole.tuning_keys(config))
+    chosen = chosen_temperatures(tuning)
+    return [*tuning, *on_file("results.jsonl", cartpole.primary_keys(config, chosen)),
+            *on_file("variants.jsonl", cartpole.variant_keys(config, chosen)),
+            *on_file("deep_results.jsonl", cartpole.deep_keys(config))]
+
+
+def main(argv: list[str] | None = None) -> None:
+    from benchmarks import reproduce
+    from benchmarks.experiment_cli import SCALES, default_output
+
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.cartpole_report",
+                                     description="Rewrite the cart-pole report from the runs on file (runs nothing).")
+    parser.add_argument("--scale", choices=SCALES, default="quick")
+    parser.add_argument("--out", type=Path, default=None, help="the experiment's folder (default: as the sweep's)")
+    args = parser.parse_args(argv)
+    out = args.out or default_output("cartpole", args.scale)
+    records = recorded(args.scale, out)
+    write_report(args.scale, out, *split(records))
+    if (out.parent / "REPORT.md").exists():
+        reproduce.refresh_cartpole(out.parent, records)
+    print(f"wrote {out / 'report.md'} from {len(records):,} runs")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

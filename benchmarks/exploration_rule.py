@@ -1,6 +1,6 @@
 """The one exploration rule of every experiment that the paper leaves without a temperature.
 
-Rule (EXPERIMENTS.md: "pick each algorithm's exploration by one documented rule applied to all"):
+Rule (one documented rule applied to every algorithm alike, docs/experiments.md):
 each algorithm gets, from the same temperature grid, the temperature with the best tuning score
 (mean, or another statistic such as the median, over tuning seeds that are disjoint from the reported seeds; ties: the larger temperature,
 i.e. more exploration. The choice is made once, in the easiest setting (cart-pole: zero noise),

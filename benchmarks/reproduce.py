@@ -27,10 +27,9 @@ from benchmarks.experiment_cli import RESULTS_ROOT, SCALES, SweepOptions
 from benchmarks.markdown import markdown_table
 from benchmarks.nonmarkov_reference import reference_points
 from benchmarks.stats import difference_ci, format_ci, verdict
+from sb3_traces.common.docstrings import first_sentence
 
 DISCUSSION = Path(__file__).resolve().parent / "discussion.md"
-#: the step-size study's scale names for ours
-STUDY4_SCALE = {"quick": "quick", "paper": "full"}
 
 
 def _by_algorithm(records: list[dict[str, Any]], metric) -> dict[str, list[float]]:
@@ -92,43 +91,10 @@ def nonmarkov_section(records: list[dict[str, Any]]) -> tuple[list[str], list[li
 
 
 def hexapod_section(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
-    online = _by_algorithm(records, lambda r: r["result"]["online_mean"])
-    last = _by_algorithm(records, lambda r: float(np.mean(r["result"]["curve"][-10:])))
-    greedy = _by_algorithm(records, lambda r: r["result"]["greedy_eval"])
-    gait = float(np.mean(online["gait"]))
-    reached = _by_algorithm(records, lambda r: hexapod.steps_to_level(r["result"]["curve"], gait))
-    steps = records[0]["key"]["settings"]["steps"]
-    rows = []
-    for name in online:
-        hits = [s for s in reached[name] if s is not None]
-        rows.append([name, format_ci(online[name], 0), format_ci(last[name], 0),
-                     "-" if name in hexapod.REFERENCES else format_ci(greedy[name], 0),
-                     "-" if name in hexapod.REFERENCES else f"{len(hits)}/{len(reached[name])}"
-                     + (f", median {int(np.median(hits)):,}" if hits else "")])
-    lines = [
-        "## 3. Hexapod learning to walk (simulated)",
-        "",
-        f"{steps:,} training steps per run, {len(online['ctrace'])} seeds; nett forward mickeys per 100 steps. "
-        f"The hand-crafted gait makes {gait:.0f}. Details and the temperature choice: [hexapod/report.md](hexapod/report.md).",
-        "",
-        markdown_table(["algorithm", "on-line, whole run", "on-line, last 1,000 steps", "greedy after training",
-                        "reached gait level (runs, median step)"], rows),
-        "",
-        "![hexapod](hexapod/forward_mickeys.png)",
-        "",
-    ]
-    claims = [
-        _comparison("Hexapod: C-Trace learns to walk faster than 1-step QL (on-line, whole run)", online, "ctrace", "qlearning",
-                    "mickeys/100 steps", 0),
-        _comparison("Hexapod: C-Trace ends at a better gait than 1-step QL (on-line, last 1,000 steps)", last, "ctrace",
-                    "qlearning", "mickeys/100 steps", 0),
-    ]
-    hits = [s for s in reached.get("ctrace", []) if s is not None]
-    claims.append(["Hexapod: a learner reaches the hand-crafted gait's level in about 5,000 steps",
-                   f"C-Trace: {len(hits)}/{len(reached.get('ctrace', []))} runs within {steps:,} steps"
-                   + (f" (median {int(np.median(hits)):,})" if hits else ""),
-                   "reached" if hits and np.median(hits) <= 10_000 else "not reproduced"])
-    return lines, claims
+    """Section 3 and its claims rows, from ``hexapod.run``'s records (``hexapod_report``)."""
+    from benchmarks.hexapod_report import summary
+
+    return summary(records)
 
 
 def cartpole_section(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
@@ -223,7 +189,7 @@ def write_summary(
             ["1. noisy pole-and-cart", f"`python -m benchmarks.cartpole --scale {scale}`", "[cartpole/report.md](cartpole/report.md)"],
             ["2. non-Markov problem", f"`python -m benchmarks.nonmarkov --scale {scale}`", "[nonmarkov/report.md](nonmarkov/report.md)"],
             ["3. hexapod", f"`python -m benchmarks.hexapod --scale {scale}`", "[hexapod/report.md](hexapod/report.md)"],
-            ["4. step-size study", f"`python -m benchmarks.step_size_study --scale {STUDY4_SCALE[scale]}`",
+            ["4. step-size study", f"`python -m benchmarks.step_size_study --scale {scale}`",
              "[study4/REPORT.md](study4/REPORT.md)"],
         ]),
         "",
@@ -232,7 +198,8 @@ def write_summary(
         "",
         "## The paper's claims against the measurements",
         "",
-        "Claims as the spec and the paper's abstract state them (the paper's own tables are not available here); "
+        "Claims as the paper's abstract and text state them (its own tables are not available here; "
+        "the protocols: docs/experiments.md); "
         "'agrees' = the 95 % Welch interval of the difference excludes 0 in the claimed direction.",
         "",
         markdown_table(["claim", "measured", "verdict"], claims),
@@ -247,8 +214,29 @@ def write_summary(
     return report
 
 
+def refresh_cartpole(out: Path, records: list[dict[str, Any]]) -> str:
+    """Rewrite the cart-pole parts of an existing ``REPORT.md`` in ``out`` from ``records`` without
+    running anything (the other experiments' sections stay as they are): section 1, the cart-pole
+    rows of the claims table, and the appended discussion (as ``discussion.md`` now reads)."""
+    path = out / "REPORT.md"
+    text = path.read_text()
+    lines, claims = cartpole_section(records)
+    start, end = text.index("## 1. Noisy pole-and-cart"), text.index("## 2. ")
+    text = text[:start] + "\n".join(lines) + "\n" + text[end:]
+    table = [line for line in text.splitlines() if line.startswith("| Cart-pole")]
+    if table:
+        rows = markdown_table(["claim", "measured", "verdict"], claims).splitlines()[2:]
+        first = text.index(table[0])
+        last = text.index(table[-1]) + len(table[-1])
+        text = text[:first] + "\n".join(rows) + text[last:]
+    if DISCUSSION.exists() and "## Discussion" in text:
+        text = text[:text.index("## Discussion")] + DISCUSSION.read_text()
+    path.write_text(text)
+    return text
+
+
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m benchmarks.reproduce", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.reproduce", description=first_sentence(__doc__))
     parser.add_argument("--scale", choices=SCALES, default="quick")
     parser.add_argument("--out", type=Path, default=None, help="root folder (default: results/ or results/scratch/quick/)")
     parser.add_argument("--backend", choices=("local", "ray"), default="local")
@@ -268,7 +256,8 @@ def main(argv: list[str] | None = None) -> None:
     study4_report = None
     if args.only is None or "study4" in args.only:
         study4_report = step_size_study.run(
-            STUDY4_SCALE[args.scale], out / "study4", max_workers=args.workers, progress_bar=not args.no_progress
+            args.scale, out / "study4", max_workers=args.workers, progress_bar=not args.no_progress, backend=args.backend,
+            ray_address=args.ray_address
         )
     write_summary(args.scale, out, results, time.perf_counter() - start, study4_report)
     print(f"wrote {out / 'REPORT.md'}")

@@ -22,6 +22,9 @@ class BOXES(TabularAlgorithm):
     one; the paper ran Sammut & Law's variant, :class:`~sb3_traces.BoxesSammutLaw`. A box decides
     its action once, on entry, and holds it for the visit (``sb3_traces/policies/boxes_table.py``).
 
+    Paper: Michie & Chambers (1968), "BOXES: an experiment in adaptive control", Machine
+    Intelligence 2, 137-152
+
     :param env: the environment (an id, an Env or a VecEnv); comes first
     :param policy: the policy class or alias; ``"BoxesTablePolicy"`` (life and usage per box)
     :param dk: forgetting factor in (0, 1] applied to every statistic at each trial end (0.99)

@@ -1,4 +1,4 @@
-"""BOXES (Michie & Chambers 1968) as one compiled step function (ALGORITHMS.md, "Baselines").
+"""BOXES (Michie & Chambers 1968) as one compiled step function (docs/algorithms.md, "Baselines").
 
 During a trial each env records, per (box, action), its decisions: their number n and the sum of
 their times t_i (steps since the trial began). A decision is made on entering a box (the classic's

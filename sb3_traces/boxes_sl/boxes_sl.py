@@ -18,6 +18,8 @@ class BoxesSammutLaw(BOXES):
     choice. Their trials start from a random position: give the env that (``start_state="random"``
     on the cart-pole).
 
+    Paper: Sammut (1994), "Recent progress with BOXES", Machine Intelligence 13
+
     :param env: the environment (an id, an Env or a VecEnv); comes first
     :param policy: the policy class or alias; ``"BoxesTablePolicy"`` (life and usage per box)
     :param dk: forgetting factor in (0, 1] applied to the statistics of the boxes entered in a failed

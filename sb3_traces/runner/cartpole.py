@@ -1,5 +1,5 @@
 """The compiled cart-pole runner: a learner and the noisy pole-and-cart stepped together for a
-whole run (EXPERIMENTS.md, domain 1), and the frozen-policy robustness test.
+whole run (docs/experiments.md, "Noisy pole-and-cart"), and the frozen-policy robustness test.
 
 The loop calls the same compiled pieces as the SB3 path, in the same order and with the same
 random draws: ``cartpole_step_into`` / ``cartpole_observe_into`` (the allocation-free forms of the
@@ -320,7 +320,7 @@ def cartpole_robustness(
     restarts: int = 20,
     criterion: int = 10_000,
 ) -> int:
-    """Robustness score (EXPERIMENTS.md): with learning frozen and the greedy policy, restart
+    """Robustness score (docs/experiments.md): with learning frozen and the greedy policy, restart
     ``restarts`` times from random small initial states (uniform +-0.05 per variable); count the
     restarts that balance ``criterion`` steps.
 

@@ -1,15 +1,16 @@
 """Textbook implementations of the TD(lambda) control baselines: full tables, no bookkeeping.
 
 Each takes episodes as lists of steps ``(s, a, is_policy, r, outcome, s_next)`` (within an
-episode ``s_next`` is the next step's ``s``) and updates ``q`` in place, looping over every pair at
-every step exactly as the pseudo-code does.
+episode ``s_next`` is the next step's ``s``; ``is_policy`` is not read: where the rule needs it,
+the reference judges it on its own Q) and updates ``q`` in place, looping over every pair at every
+step exactly as the pseudo-code does. Outcome 0 continuing, 1 terminated, 2 truncated.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from sb3_traces.common.traces import TERMINATED
+from tests.core.reference import TERMINATED, first_greedy
 
 
 def _bootstrap(q, episode, t, gamma, next_value):
@@ -52,14 +53,16 @@ def one_step_sarsa(q, episodes, alpha, gamma):
 
 
 def watkins_q_lambda(q, episodes, alpha, gamma, lam):
-    """Sutton & Barto 1998, Fig. 7.14: traces decay after a greedy next action, else are cut."""
+    """Sutton & Barto 1998, Fig. 7.14: traces decay after a greedy next action, else are cut (a tied
+    action other than the first maximal one is not greedy)."""
     for episode in episodes:
         e = np.zeros_like(q)
         for t, (s, a, _, r, outcome, s_next) in enumerate(episode):
             delta = _bootstrap(q, episode, t, gamma, lambda x: q[x].max()) - q[s, a]
             e[s, a] += 1.0
             q += alpha * delta * e
-            next_is_greedy = t + 1 < len(episode) and episode[t + 1][2]
+            # a' is greedy if it is the first maximal action of Q(s') as Q is now (before its own update)
+            next_is_greedy = t + 1 < len(episode) and episode[t + 1][1] == first_greedy(q[episode[t + 1][0]])
             e = e * gamma * lam if next_is_greedy else np.zeros_like(q)
     return q
 
@@ -99,3 +102,26 @@ def sammut_law_boxes(life, usage, totals, episodes, dk):
         usage += n
         totals[:] = dk * totals[0] + trial_length, dk * totals[1] + 1.0
     return life, usage, totals
+
+
+def ahc(w, v, episodes, alpha, beta, gamma, lambda_w, lambda_v):
+    """Sutton's pole.c (``w`` the actor's weights, ``v`` the critic's value per box):
+    e[s] += (1 - lambda_w)(y - 0.5); xbar[s] += 1 - lambda_v; rhat = r + gamma v[s'] - v[s], with
+    v[s'] = 0 at a failure (termination) and v of the final observation at a time limit; then every
+    box: w += alpha rhat e, v += beta rhat xbar, e *= lambda_w, xbar *= lambda_v. Traces start at
+    zero in every episode. Two actions: ``w`` has one weight per box; n > 2 actions: ``w`` has a
+    preference per box and action and ``e[s, b] += (1 - lambda_w)(1[b = y] - 1/n)``."""
+    for episode in episodes:
+        e, xbar = np.zeros_like(w), np.zeros_like(v)
+        for s, a, _, r, outcome, s_next in episode:
+            if w.ndim == 1:
+                e[s] += (1 - lambda_w) * (a - 0.5)
+            else:
+                e[s] += (1 - lambda_w) * (np.eye(w.shape[1])[a] - 1.0 / w.shape[1])
+            xbar[s] += 1 - lambda_v
+            rhat = r + gamma * (0.0 if outcome == TERMINATED else v[s_next]) - v[s]
+            w += alpha * rhat * e
+            v += beta * rhat * xbar
+            e *= lambda_w
+            xbar *= lambda_v
+    return w, v

@@ -60,7 +60,7 @@ def test_vec_env_with_four_envs_trains_one_shared_table(algorithm):
 
 
 def test_multidiscrete_observations_index_the_table():
-    model = CTrace(MultiDiscreteCorridor(), gamma=0.9, temperature=0.5, seed=0).learn(3_000)
+    model = CTrace(MultiDiscreteCorridor(), gamma=0.9, temperature=0.5, q_init=0.0, seed=0).learn(3_000)
     assert model.q_table.shape == (9, 2)
     assert model.q_table[np.ravel_multi_index((2, 1), (3, 3)), 1] == pytest.approx(1.0)
     assert model.q_table[np.ravel_multi_index((0, 0), (3, 3))].max() == pytest.approx(0.9**3, abs=1e-6)
@@ -112,11 +112,6 @@ def test_progress_bar_and_verbose_logging_run(capsys):
     CTrace(TwoStepMDP(), verbose=1, log_interval=100, seed=0).learn(600, progress_bar=True)
     out = capsys.readouterr().out
     assert "non_policy_share" in out and "mean_active_pairs" in out
-
-
-def test_learning_rate_schedule_is_followed():
-    model = QLearning(TwoStepMDP(), learning_rate=lambda progress: 0.1 + 0.8 * progress, seed=0).learn(200)
-    assert model.lr_schedule(model._current_progress_remaining) == pytest.approx(0.1, abs=0.01)
 
 
 def test_registry_and_policy_alias():

@@ -10,7 +10,6 @@ import pytest
 
 from benchmarks.cartpole_analysis import censored_median, order_statistic_rank, ratio
 from benchmarks.exploration_rule import choose_temperatures
-from benchmarks.hexapod import per_window, steps_to_level
 from benchmarks.nonmarkov_reference import (
     best_memoryless_payoff,
     deterministic,
@@ -105,13 +104,6 @@ def test_ratios_of_censored_medians_are_bounds():
     assert ratio(fast, slow_censored).text() == "≤ 0.00200x"
     assert ratio(slow_censored, slow_censored).text() == "unknown (both censored)"
     assert ratio(censored_median(_runs((1000,) * 10)), fast).text() == "100x [100-100]"
-
-
-def test_hexapod_windows_and_level():
-    counts = list(range(250))
-    np.testing.assert_array_equal(per_window(counts, 250), [sum(range(100)), sum(range(100, 200))])
-    assert steps_to_level([0, 0, 10, 10, 10, 10, 10], level=8.0, smooth=5) == 600  # (0+10*4)/5 = 8 at the 6th window
-    assert steps_to_level([0, 1, 2], level=8.0, smooth=2) is None
 
 
 def test_welch_difference_by_hand():

@@ -1,4 +1,4 @@
-"""The noisy pole-and-cart (EXPERIMENTS.md, domain 1), as pure compiled parts and gymnasium envs.
+"""The noisy pole-and-cart (docs/experiments.md, "Noisy pole-and-cart"), as pure compiled parts and gymnasium envs.
 
 - ``dynamics``: gymnasium-exact physics, the two noise models, ``cartpole_step``, ``cartpole_observe``.
 - ``boxes``: pole.c's 162 BOXES (``cartpole_box``).

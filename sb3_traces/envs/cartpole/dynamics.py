@@ -1,4 +1,4 @@
-"""Pole-and-cart dynamics as pure compiled functions (EXPERIMENTS.md, domain 1).
+"""Pole-and-cart dynamics as pure compiled functions (docs/experiments.md, "Noisy pole-and-cart").
 
 Physics: Barto, Sutton & Anderson 1983 as in Sutton's pole.c, with exactly gymnasium CartPole's
 equations, constants and operation order (Euler, tau = 0.02 s), so at zero noise a step matches

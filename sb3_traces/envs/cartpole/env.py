@@ -46,7 +46,7 @@ _NO_DRAWS = np.zeros(NOISE_DRAWS_PER_STEP)
 
 
 class NoisyCartPoleEnv(CartPoleEnv):
-    """Pole-and-cart with the paper's noise models (Pendrith & Ryan 1996, Sec. 5; EXPERIMENTS.md).
+    """Pole-and-cart with the paper's noise models (Pendrith & Ryan 1996, Sec. 5; docs/experiments.md).
 
     Observation: float32 ``[x, x_dot, theta, theta_dot]`` as the agent senses it (gymnasium's
     bounds; a noisy reading is clipped into them). Actions: 0 push left, 1 push right (10 N).
