@@ -17,6 +17,7 @@ WORKLOAD = textwrap.dedent(
     """
     import json
     from numba.core.runtime import rtsys
+    from sb3_traces import BOXES
     from sb3_traces.registry import TABULAR_ALGOS
     from sb3_traces.runner import run_cartpole, run_nonmarkov
 
@@ -31,7 +32,7 @@ WORKLOAD = textwrap.dedent(
     for name in TABULAR_ALGOS:
         run_cartpole(name, 0, max_total_steps=10, **limits)
         counts[f"cartpole/{name}"] = [allocations(run_cartpole, name, 0, max_total_steps=n, **limits) for n in (500, 20_000)]
-        if name != "boxes":
+        if not issubclass(TABULAR_ALGOS[name], BOXES):  # (BOXES refuses the non-Markov problem's rewards)
             run_nonmarkov(name, 0, trials=5)
             counts[f"nonmarkov/{name}"] = [allocations(run_nonmarkov, name, 0, trials=n) for n in (100, 5_000)]
     print(json.dumps(counts))

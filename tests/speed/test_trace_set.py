@@ -101,12 +101,13 @@ BORROWING = {"trace_arrays_with_room"}
 
 def test_no_function_compiled_without_reference_counting_returns_an_array():
     """An array returned from NRT-less code to NRT code would be released once too often."""
+    from sb3_traces import BOXES
     from sb3_traces.registry import TABULAR_ALGOS
     from sb3_traces.runner import run_cartpole, run_nonmarkov
 
     for name in TABULAR_ALGOS:  # compile every learner's functions
         run_cartpole(name, 0, noise_level=0.03, max_total_steps=300, max_trials=10**6, temperature=0.05)
-        if name != "boxes":
+        if not issubclass(TABULAR_ALGOS[name], BOXES):  # (BOXES refuses the non-Markov problem's rewards)
             run_nonmarkov(name, 0, trials=20)
     checked = 0
     for module_info in pkgutil.walk_packages(sb3_traces.__path__, "sb3_traces."):
