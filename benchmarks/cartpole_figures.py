@@ -22,7 +22,7 @@ ARROW = 2.2  # a censored median's arrow spans this factor on the log axis
 
 
 def _offsets(names: list[str], spacing: float) -> dict[str, float]:
-    width = 0.6 * spacing
+    width = 0.35 * spacing
     step = width / max(len(names) - 1, 1)
     return {n: (i - (len(names) - 1) / 2) * step for i, n in enumerate(names)}
 

@@ -76,31 +76,44 @@ def primary_conditions(primary, chosen) -> list[Condition]:
     return [grouped[key] for key in sorted(grouped, key=lambda k: cartpole.NOISE_MODELS.index(k[2]))]
 
 
+def runs_per_cell(*of: Condition) -> str:
+    """The runs per (learner, level) cell of conditions, as "6" or "3-7"."""
+    read = [c.cells[c.key(name)] for c in of for name in {n for n, _ in c.cells} if c.key(name) in c.cells]
+    counts = sorted({len(results) for by_level in read for results in by_level.values()})
+    return f"{counts[0]}" if len(counts) == 1 else f"{counts[0]}-{counts[-1]}"
+
+
+def _with_runs(found: list[Claim], *of: Condition) -> list[Claim]:
+    """The claims with the runs per cell in their condition: a verdict on fewer than 6 runs has no
+    intervals behind it (medians only)."""
+    for claim in found:
+        claim.condition += f" [{runs_per_cell(*of)} runs per cell]"
+    return found
+
+
 def claims(primary, variants, chosen) -> list[Claim]:
     """Every claim per condition (primary first), the two models' comparison, the temperature rows."""
     grouped = conditions(primary, chosen)
     variant_grouped = conditions(variants, chosen)
     found: list[Claim] = []
     for condition in primary_conditions(primary, chosen):
-        found += claims_of(condition)
+        found += _with_runs(claims_of(condition), condition)
     literal = [grouped.get(("literal", "random", m)) for m in cartpole.NOISE_MODELS]
     if all(literal):
-        similar = models_similar(*literal)
-        if similar is not None:
-            found.append(similar)
+        found += _with_runs([c for c in [models_similar(*literal)] if c is not None], *literal)
     for key, condition in sorted(variant_grouped.items()):
         if key[0] != "literal" or key[1] != "random":
-            found += claims_of(condition)
+            found += _with_runs(claims_of(condition), condition)
     zero = [variant_grouped.get(("literal", "zero", m)) for m in cartpole.NOISE_MODELS]
     if all(zero):
-        similar = models_similar(*zero)
-        if similar is not None:
-            found.append(similar)
+        found += _with_runs([c for c in [models_similar(*zero)] if c is not None], *zero)
     # the temperature variants: claim (1) with the Boltzmann learners at 0.01 and at 0.02
     merged = conditions([*primary, *variants], chosen)
     for key in sorted(merged):
         if key[1] == "random":
-            found += temperature_claims(merged[key], cartpole.CLAIM_TEMPERATURES)
+            for t in cartpole.CLAIM_TEMPERATURES:
+                found += _with_runs(temperature_claims(merged[key], (t,)), merged[key].at(
+                    {n: t for n in cartpole.BOLTZMANN_LEARNERS}))
     return found
 
 
@@ -220,6 +233,26 @@ def readings_agree_at_zero(primary, variants) -> str:
             "run with the same learner, seed and settings." if compared else "")
 
 
+def censoring_summary(records, primary_c: list[Condition]) -> str:
+    """How far the caps reach: the censored runs' lower bounds against the fastest median at 0 %."""
+    censored = [r["result"] for r in records if r["result"]["censored"]]
+    if not censored:
+        return "No run was censored."
+    caps = Counter(r["stopped_by"] for r in censored)
+    bounds = np.array([r["trials"] for r in censored], dtype=float)
+    zero = [(c.median(n, 0.0), n) for c in primary_c for n in cartpole.LEARNERS if c.median(n, 0.0) is not None]
+    text = (f"{len(censored):,} of {len(records):,} reported runs are censored: {caps.get('max_total_steps', 0):,} by "
+            f"the step cap, {caps.get('max_trials', 0):,} by the trial cap. Their lower bounds run from "
+            f"{bounds.min():,.0f} to {bounds.max():,.0f} trials (median {np.median(bounds):,.0f})")
+    known = [(m.low, n) for m, n in zero if not m.censored]
+    if known:
+        fastest, name = min(known)
+        text += (f": {bounds.min() / fastest:,.0f}-{bounds.max() / fastest:,.0f}x the fastest median at 0 % "
+                 f"({display(name)}, {fastest:,.0f} trials). A step-capped run's bound is low where its trials were "
+                 "long: it balanced for a while in every trial without reaching the criterion")
+    return text + "."
+
+
 def worker_hours(records) -> float:
     return sum(r["elapsed_s"] for r in records) / 3600
 
@@ -268,6 +301,8 @@ def write_report(scale: str, out: Path, tuning, primary, variants, deep) -> str:
         f"labelled alternatives, run on model 1 only and never the paper's): {readings_text}.",
         "",
         CENSORED,
+        "",
+        censoring_summary([*primary, *variants], primary_c),
         "",
         *figures,
         "## The paper's claims, per reading, model and temperature",
