@@ -280,13 +280,12 @@ def write_report(scale: str, out: Path, tuning, primary, variants, deep) -> str:
                     "![readings: robustness](readings_robustness.png)", ""]
     found = claims(primary, variants, chosen)
     caps = primary[0]["key"]["settings"]
-    seeds = sorted({r["key"]["seed"] for r in primary})
     temperatures = ", ".join(f"{display(n)} {t:g}" for n, t in chosen.items())
     readings_text = "; ".join(f"**{name}**: {why}" for name, why in cartpole.READING_WHY.items())
     lines = [
         f"# Noisy pole-and-cart ({scale} scale)",
         "",
-        f"{len(primary):,} primary runs (the literal reading, both noise models, {len(seeds)} seeds per cell) and "
+        f"{len(primary):,} primary runs (the literal reading, both noise models, {runs_per_cell(*primary_c)} seeds per cell) and "
         f"{len(variants):,} variant runs; {worker_hours([*tuning, *primary, *variants]):.2f} worker-hours (wall time "
         f"per run on a shared 2-core machine). Caps: {caps['max_trials']:,} trials or {caps['max_steps']:,} steps, "
         f"whichever first (recorded per run as `stopped_by`). Criterion: one trial of {cartpole.CRITERION:,} steps. "

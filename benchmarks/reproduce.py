@@ -121,7 +121,7 @@ def cartpole_section(records: list[dict[str, Any]]) -> tuple[list[str], list[lis
         "## 1. Noisy pole-and-cart",
         "",
         f"{len(primary):,} primary runs: the literal reading of the noise (sensor noise and a disturbance of the true "
-        f"state every step), both noise models, {len(cartpole_report.seeds_of(primary))} seeds per cell, random start "
+        f"state every step), both noise models, {cartpole_report.runs_per_cell(*cartpole_report.primary_conditions(primary, chosen))} seeds per cell, random start "
         f"states, caps {caps['max_trials']:,} trials or {caps['max_steps']:,} steps; {len(variants):,} variant runs "
         "(alternative readings on model 1, the zero start, the temperature). "
         + cartpole_report.CENSORED + " Per-level tables, the exploration rule, every variant and the SB3 baselines "
