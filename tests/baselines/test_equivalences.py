@@ -8,10 +8,14 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from stable_baselines3.common.callbacks import StopTrainingOnMaxEpisodes
 
 import sb3_traces  # noqa: F401  (registers the envs)
 from sb3_traces import AHC, QLambda, QLearning, SarsaLambda
+from sb3_traces.boxes_sl.kernel import allocate_sammut_law_state, sammut_law_step
+from sb3_traces.policies.boxes_table import BoxesTable
 from tests.core.reference import CONTINUING, TERMINATED, TRUNCATED, first_greedy
 from sb3_traces.q_lambda.kernel import PENG, WATKINS, allocate_q_lambda_state, q_lambda_step
 from sb3_traces.sarsa_lambda.kernel import allocate_sarsa_lambda_state, sarsa_lambda_step
@@ -171,3 +175,31 @@ def test_ahc_learn_equals_pole_c_with_failures_and_time_limits():
     w, v = reference.ahc(np.zeros(162), np.zeros(162), episodes, 10.0, 0.5, 0.95, 0.9, 0.8)
     np.testing.assert_allclose(model.policy.w.data.numpy()[:, 0], w, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(model.policy.state_values, v, rtol=1e-10, atol=1e-12)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.lists(st.tuples(st.integers(0, 4), st.integers(0, 1)), min_size=1, max_size=12),
+                          st.booleans()), min_size=1, max_size=8),
+       st.floats(0.5, 1.0))
+def test_sammut_law_boxes_equals_its_description(trials, dk):
+    """The compiled Sammut & Law update against the textbook loop over random trials (box, action
+    sequences, each ending in a failure or a truncation), from non-zero statistics."""
+    n_boxes = 5
+    rng = np.random.default_rng(len(trials))
+    life0, usage0 = rng.uniform(0, 5, (n_boxes, 2)), rng.uniform(0, 3, (n_boxes, 2))
+    table = BoxesTable(life0.copy(), usage0.copy(), np.array([3.0, 1.0]), np.array([dk, 20.0, 0.0, 1.0]),
+                       np.full(n_boxes, -1, dtype=np.int64))
+    tr = allocate_sammut_law_state(1, n_boxes, 2)
+    episodes = []
+    for steps, failed in trials:
+        outcome = TERMINATED if failed else TRUNCATED
+        episode = [(s, a, True, 0.0, CONTINUING, steps[t + 1][0]) for t, (s, a) in enumerate(steps[:-1])]
+        episode.append((*steps[-1], True, -1.0 if failed else 0.0, outcome, 0))
+        for step in episode:
+            sammut_law_step(table, tr, 0, *step, ALPHA, GAMMA)
+        episodes.append(episode)
+    life, usage, totals = reference.sammut_law_boxes(life0.copy(), usage0.copy(), np.array([3.0, 1.0]), episodes, dk)
+    np.testing.assert_allclose(table.life, life, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(table.usage, usage, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(table.totals, totals, rtol=1e-12)
+    assert (table.held == -1).all()  # every visit ended with its trial

@@ -201,7 +201,8 @@ def test_boxes_refuses_rewards_it_cannot_learn_from(env_id, message):
 
 
 def test_boxes_refuses_varying_rewards_during_a_trial():
-    table = BoxesTable(np.zeros((2, 2)), np.zeros((2, 2)), np.zeros(2), np.array([0.99, 20.0, 0.0, 1.0]))
+    table = BoxesTable(np.zeros((2, 2)), np.zeros((2, 2)), np.zeros(2), np.array([0.99, 20.0, 0.0, 1.0]),
+                       np.full(2, -1, dtype=np.int64))
     state = allocate_boxes_state(1, 4)
     boxes_step(table, state, 0, 0, 0, True, 0.0, CONTINUING, 1, 0.5, 0.9)
     with pytest.raises(ValueError, match="rewards before the end of a trial vary"):

@@ -38,14 +38,7 @@ def test_every_algorithm_docstring_names_each_constructor_parameter(name):
     assert "Parameters are those of" not in cls.__doc__
 
 
-#: BOXES is being rewritten on another branch (the Sammut & Law reading); its docstring gets the
-#: "Paper:" line there, and this mark goes when it does (strict: the test then passes and fails the mark)
-_BOXES_IN_FLIGHT = pytest.mark.xfail(strict=True, reason="sb3_traces/boxes/ is rewritten on the cart-pole branch")
-
-
-@pytest.mark.parametrize(
-    "name", [pytest.param(n, marks=_BOXES_IN_FLIGHT) if n == "boxes" else n for n in sorted(TABULAR_ALGOS)]
-)
+@pytest.mark.parametrize("name", sorted(TABULAR_ALGOS))
 def test_every_algorithm_docstring_names_its_paper(name):
     """sb3-contrib's style: a ``Paper:`` line (a link where the paper has one)."""
     assert "Paper:" in TABULAR_ALGOS[name].__doc__

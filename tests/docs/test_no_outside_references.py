@@ -16,18 +16,7 @@ OUTSIDE = re.compile(
 )
 #: files being rewritten on other branches, each with a reference the merge removes; when it is
 #: gone the test fails until the file leaves this list
-IN_FLIGHT = {
-    "benchmarks/cartpole.py": "the cart-pole experiment",
-    "benchmarks/cartpole_deep.py": "the cart-pole experiment",
-    "benchmarks/exploration_rule.py": "the cart-pole experiment",
-    "benchmarks/discussion.md": "the cart-pole part of the discussion",
-    "benchmarks/results/REPORT.md": "written from the cart-pole part of the discussion",
-    "sb3_traces/envs/cartpole/__init__.py": "the cart-pole experiment",
-    "sb3_traces/envs/cartpole/dynamics.py": "the cart-pole experiment",
-    "sb3_traces/envs/cartpole/env.py": "the cart-pole experiment",
-    "sb3_traces/runner/cartpole.py": "the cart-pole experiment",
-    "sb3_traces/boxes/kernel.py": "BOXES, rewritten with the cart-pole experiment",
-}
+IN_FLIGHT: dict[str, str] = {}
 
 
 def _project_files() -> list[str]:

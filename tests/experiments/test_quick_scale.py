@@ -13,6 +13,8 @@ import numpy as np
 import pytest
 
 from benchmarks import cartpole, hexapod, nonmarkov
+from benchmarks.cartpole_analysis import censored_median
+from benchmarks.cartpole_claims import display
 from benchmarks.experiment_cli import SweepOptions
 from benchmarks.nonmarkov_reference import deterministic, memoryless_payoff
 from benchmarks.stats import format_ci
@@ -134,44 +136,63 @@ def test_hexapod_quick(tmp_path):
 def test_cartpole_quick(tmp_path):
     records = cartpole.run("quick", tmp_path, SERIAL)
     report = (tmp_path / "report.md").read_text()
-    assert "### Noise model: proportional" in report and "### Noise model: normalised" in report
-    assert _is_png(tmp_path / "learning_time.png") and _is_png(tmp_path / "robustness.png")
+    assert "### literal, model 1" in report and "### literal, model 2" in report and "chosen T" in report
+    for figure in ("learning_time", "robustness", "readings_learning_time", "readings_robustness"):
+        assert _is_png(tmp_path / f"{figure}.png")
     names = {r["key"]["algorithm"] for r in records}
-    assert {"boxes", "ahc", "qlearning", "ptrace", "qtrace", "ctrace", "dqn"} <= names
-    config = cartpole.SCALES["quick"]
-    tuning = _lines(tmp_path / "tuning.jsonl")
-    def trials_or_cap(record):
-        return config["max_trials"] if record["result"]["censored"] else record["result"]["trials_to_criterion"]
-
-    chosen = _chosen_temperatures(tuning, trials_or_cap, lower_is_better=True)  # one tuning seed: median = mean
-    for name, temperature in chosen.items():
-        assert _table_row(report, name, after="## Exploration")[-1] == f"{temperature}"
+    assert {"boxes_sl", "boxes", "ahc", "qlearning", "ptrace", "qtrace", "ctrace", "dqn"} <= names
     for record in records:
-        result = record["result"]
-        assert result["censored"] == (result["trials_to_criterion"] is None)
-        if result["censored"]:
-            assert result["robustness"] == 0
-    # one cell of every tabular learner again, here, in the compiled runner: the results and the report's cell
-    model, level = "proportional", config["levels"][-1]
-    header = _table_row(report, "noise", after=f"### Noise model: {model}")
-    time_row = _table_row(report, f"{level:.0%}", after=f"### Noise model: {model}")
-    for name in [*cartpole.OWN_EXPLORATION, *cartpole.BOLTZMANN_LEARNERS]:
-        cell = [r for r in records if r["key"]["algorithm"] == name and r["key"]["domain"] == cartpole.DOMAIN
-                and r["key"]["settings"]["noise_model"] == model and r["key"]["settings"]["noise_level"] == level]
-        assert sorted(r["key"]["seed"] for r in cell) == list(config["seeds"])
-        hyper = {"temperature": chosen[name]} if name in chosen else {}
-        direct = []
-        for record in sorted(cell, key=lambda r: r["key"]["seed"]):
-            seed = record["key"]["seed"]
-            run = run_cartpole(name, seed, noise_model=model, noise_level=level, criterion=cartpole.CRITERION,
-                               max_trials=config["max_trials"], max_total_steps=config["max_steps"], **hyper)
+        result, key = record["result"], record["key"]
+        assert result["censored"] == (result["trials_to_criterion"] is None) == (result["stopped_by"] != "criterion")
+        assert result["stopped_by"] in ("criterion", "max_trials", "max_total_steps")
+        assert 0 <= result["robustness"] <= cartpole.RESTARTS and (result["robustness"] == 0 or not result["censored"])
+        if key["domain"] == cartpole.DOMAIN:
+            caps = key["settings"]
+            assert {"learning_rate", "gamma", "q_init", "temperature"} <= set(caps["hyper"])  # every setting explicit
+            assert result["steps"] <= caps["max_steps"] and result["trials"] <= caps["max_trials"]
+            if result["stopped_by"] == "max_trials":
+                assert result["trials"] == caps["max_trials"]
+            if result["stopped_by"] == "max_total_steps":
+                assert result["steps"] == caps["max_steps"]
+    # the exploration rule chose what the tuning runs say (lowest median; ties: the larger T)
+    tuning = _lines(tmp_path / "tuning.jsonl")
+    by = {}
+    for record in tuning:
+        by.setdefault(record["key"]["algorithm"], {}).setdefault(
+            record["key"]["settings"]["hyper"]["temperature"], []).append(cartpole.tuning_score(record))
+    chosen = {name: min(scores, key=lambda t: (np.median(scores[t]), -t)) for name, scores in by.items()}
+    primary = _lines(tmp_path / "results.jsonl")  # the literal reading from random starts, at the chosen T
+    assert {r["key"]["settings"]["reading"] for r in primary} == {"literal"}
+    assert {r["key"]["settings"]["env"]["start_state"] for r in primary} == {"random"}
+    for record in primary:
+        name = record["key"]["algorithm"]
+        assert record["key"]["settings"]["hyper"]["temperature"] == chosen.get(name, cartpole.UNUSED_TEMPERATURE)
+    # one noisy cell of every tabular learner again, here, straight through the compiled runner
+    level = cartpole.SCALES["quick"]["levels"]["proportional"][-1]
+    header = _table_row(report, "noise", after="### literal, model 1")
+    time_row = _table_row(report, f"{level:.1%}", after="### literal, model 1")
+    for name in cartpole.LEARNERS:
+        cell = [r for r in primary if r["key"]["algorithm"] == name
+                and r["key"]["settings"]["env"]["noise_model"] == "proportional"
+                and r["key"]["settings"]["env"]["noise_level"] == level]
+        assert sorted(r["key"]["seed"] for r in cell) == list(cartpole.SCALES["quick"]["seeds"]), name
+        for record in cell:
+            s, seed = record["key"]["settings"], record["key"]["seed"]
+            noise = {k: v for k, v in s["env"].items() if k != "start_state"}
+            run = run_cartpole(name, seed, **noise, start_state="random", criterion=cartpole.CRITERION,
+                               max_trials=s["max_trials"], max_total_steps=s["max_steps"], **s["hyper"])
             robustness = 0 if run.censored else cartpole_robustness(
-                run, name, 1_000_000 + seed, noise_model=model, noise_level=level, restarts=cartpole.RESTARTS,
+                run, name, cartpole.ROBUSTNESS_SEED + seed, **noise, restarts=cartpole.RESTARTS,
                 criterion=cartpole.CRITERION)
-            direct.append({"trials_to_criterion": run.trials_to_criterion, "censored": run.censored,
-                           "trials": run.trials, "steps": run.steps, "robustness": robustness})
-            assert record["result"] == direct[-1], f"{name} seed {seed}"
-        assert time_row[header.index(name)] == cartpole._median_text(direct)
+            direct = {"trials_to_criterion": run.trials_to_criterion, "censored": run.censored,
+                      "stopped_by": run.stopped_by, "trials": run.trials, "steps": run.steps, "robustness": robustness}
+            assert {k: v for k, v in record["result"].items() if k != "cpu_s"} == direct, f"{name} seed {seed}"
+        assert time_row[header.index(display(name))] == censored_median([r["result"] for r in cell]).text()
+    # the readings differ only in the noise: at 0 % each variant run equals its primary twin
+    check = next(line for line in report.splitlines() if line.startswith("Check: at 0 %"))
+    same, compared = (int(w) for w in check.split("reading is the same task; ")[1].split(" variant")[0].split(" of "))
+    assert compared > 0 and same == compared
+    assert cartpole.run("quick", tmp_path, SERIAL) == records  # resumed: nothing rerun
 
 
 @pytest.mark.slow

@@ -35,6 +35,7 @@ ALGORITHM_DEFAULTS: dict[str, dict[str, Any]] = {
     "q_lambda": {"policy": "TabularQPolicy"},
     "ahc": {"policy": "ActorCriticTablePolicy"},
     "boxes": {"policy": "BoxesTablePolicy"},
+    "boxes_sl": {"policy": "BoxesTablePolicy"},
 }
 
 
@@ -58,6 +59,7 @@ ENV_RUNS: dict[str, dict[str, Any]] = {
 #: AHC's actor needs two actions or more, which the one-action random walk (a prediction problem) lacks.
 ONLY_ON: dict[str, tuple[str, ...]] = {
     "boxes": ("NoisyCartPoleBoxes-v0", "default"),
+    "boxes_sl": ("NoisyCartPoleBoxes-v0", "default"),
     "ahc": tuple(env_id for env_id in ENV_RUNS if env_id != "RandomWalk21-v0"),
 }
 
