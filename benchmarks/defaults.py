@@ -37,7 +37,7 @@ from sb3_traces.sweep import make_grid
 Q_TABLE_LEARNERS = ("ctrace", "ptrace", "qtrace", "qlearning", "sarsa_lambda", "q_lambda")
 #: env id -> the learners run on it (BOXES only on its failure-signal task; AHC needs two actions)
 LEARNERS: dict[str, tuple[str, ...]] = {
-    "NoisyCartPoleBoxes-v0": (*Q_TABLE_LEARNERS, "ahc", "boxes"),
+    "NoisyCartPoleBoxes-v0": (*Q_TABLE_LEARNERS, "ahc", "boxes", "boxes_sl"),
     "Hexapod-v0": (*Q_TABLE_LEARNERS, "ahc"),
     "NonMarkov-v0": (*Q_TABLE_LEARNERS, "ahc"),
     "PuddleWorldGrid-v0": (*Q_TABLE_LEARNERS, "ahc"),
