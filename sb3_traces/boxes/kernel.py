@@ -103,14 +103,14 @@ def boxes_end_trial(tr, e):
 
 
 @numba.njit(cache=True, _nrt=False)
-def boxes_learn_from_failure(table, tr, e):
-    """The end-of-trial update after a failure at trial length ``T_f = clock``; returns pairs updated."""
+def boxes_add_trial(table, tr, e):
+    """Credit the failed trial (length ``T_f = clock``) to every (box, action) used in it, each
+    decision at time ``t`` adding ``T_f - t`` to life and 1 to usage, and fold the trial into the
+    global totals; returns the pairs updated. Forgetting is the caller's (the readings differ)."""
     dk = table.constants[DK]
     life, usage, totals = table.life, table.usage, table.totals
     n_actions = life.shape[1]
     trial_length = float(tr.clock[e])
-    life *= dk
-    usage *= dk
     for i in range(tr.n_active[e]):
         pair = tr.active[e, i]
         s = pair // n_actions
@@ -120,6 +120,17 @@ def boxes_learn_from_failure(table, tr, e):
     totals[0] = dk * totals[0] + trial_length
     totals[1] = dk * totals[1] + 1.0
     return tr.n_active[e]
+
+
+@numba.njit(cache=True, _nrt=False)
+def boxes_learn_from_failure(table, tr, e):
+    """The end-of-trial update after a failure at trial length ``T_f = clock``: every statistic
+    forgets by ``dk``, then the trial is added; returns pairs updated."""
+    dk = table.constants[DK]
+    life, usage = table.life, table.usage
+    life *= dk
+    usage *= dk
+    return boxes_add_trial(table, tr, e)
 
 
 @numba.njit(cache=True, _nrt=False)

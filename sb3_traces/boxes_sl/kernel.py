@@ -29,7 +29,7 @@ from collections import namedtuple
 import numba
 import numpy as np
 
-from sb3_traces.boxes.kernel import boxes_check_reward, boxes_end_trial
+from sb3_traces.boxes.kernel import boxes_add_trial, boxes_check_reward, boxes_end_trial
 from sb3_traces.common.memory import check_allocation
 from sb3_traces.common.traces import CONTINUING, TERMINATED
 from sb3_traces.policies.boxes_table import DK, boxes_release
@@ -67,9 +67,8 @@ def allocate_sammut_law_state(n_envs: int, n_states: int, n_actions: int) -> Sam
 def sammut_law_learn_from_failure(table, tr, e):
     """The end-of-trial update after a failure at ``T_f = clock``; returns the pairs updated."""
     dk = table.constants[DK]
-    life, usage, totals = table.life, table.usage, table.totals
+    life, usage = table.life, table.usage
     n_actions = life.shape[1]
-    trial_length = float(tr.clock[e])
     for i in range(tr.n_active[e]):  # every box entered forgets, once
         s = tr.active[e, i] // n_actions
         if not tr.box_forgot[e, s]:
@@ -78,15 +77,8 @@ def sammut_law_learn_from_failure(table, tr, e):
                 life[s, b] *= dk
                 usage[s, b] *= dk
     for i in range(tr.n_active[e]):
-        pair = tr.active[e, i]
-        s = pair // n_actions
-        a = pair - s * n_actions
-        life[s, a] += tr.n_decisions[e, pair] * trial_length - tr.time_sum[e, pair]
-        usage[s, a] += tr.n_decisions[e, pair]
-        tr.box_forgot[e, s] = False
-    totals[0] = dk * totals[0] + trial_length
-    totals[1] = dk * totals[1] + 1.0
-    return tr.n_active[e]
+        tr.box_forgot[e, tr.active[e, i] // n_actions] = False
+    return boxes_add_trial(table, tr, e)
 
 
 @numba.njit(cache=True, _nrt=False)
