@@ -15,13 +15,19 @@ both are applied to every Q-table learner alike:
   whose values differ by ``k g`` are then chosen in the odds ``exp(k / ratio)`` to 1, whatever the
   reward's scale: states whose gap is below the mean explore more, the others less. While every
   state is tied, any T gives uniform choices, and T = 1 is used.
-- ``q_init="optimistic"``: every entry that has never been updated holds the bound
-  ``U = max(0, r_max) / (1 - gamma)`` on any discounted return, ``r_max`` the largest reward seen so
-  far (``U = 0`` before any reward). When a larger reward arrives, the entries still holding the
-  old bound are raised to the new one (:func:`raise_bound`). On a task with rewards <= 0 (the
-  cart-pole's -1 at failure, a cost per step) this is 0, as optimistic as ever; on the hexapod
-  (rewards up to ~200 mickeys) it is ~2,000 at gamma 0.9, and untried actions get tried. With a
-  single action (a prediction problem) there is nothing to explore: entries start at 0.
+- ``q_init="optimistic"``: every entry that has never been updated holds ``U = max(0, G)``, ``G``
+  the largest discounted run of rewards seen so far: for each env ``g_t = r_t + gamma g_{t-1}``
+  (``g = 0`` before an episode's first reward), ``G = max_t g_t`` (:func:`discounted_run`;
+  ``U = 0`` before any reward). ``U`` is what the best stretch of experience so far was worth, so an
+  untried action looks as good as anything seen and gets tried. When ``G`` grows, the entries
+  still holding the old ``U`` are raised to the new one (:func:`raise_bound`). On a task with
+  rewards <= 0 (the cart-pole's -1 at failure, a cost per step) ``U = 0``, as optimistic as ever;
+  on the hexapod it settles near 1,000 at gamma 0.9. ``U`` never exceeds the bound on any
+  discounted return of the rewards seen, ``max(0, r_max) / (1 - gamma)`` (about 2,000 on the
+  hexapod, set by single steps of ~200 mickeys): that bound, our first rule, was some three times
+  what a walking policy is worth there, and the one-step learners spent their 20,000 steps
+  unlearning it. With a single action (a prediction problem) there is nothing to explore:
+  entries start at 0.
 
 A plain number keeps its plain meaning (the paper's absolute T; a fixed initial value), and the
 compiled runner, which runs the experiments, takes plain numbers only.
@@ -91,8 +97,8 @@ def resolve_q_init(q_init, algorithm: str) -> float | str:
     if _names_a_mode(q_init):
         if q_init != OPTIMISTIC:
             raise ValueError(
-                f"{algorithm}: q_init must be {OPTIMISTIC!r} (the default: max(0, largest reward seen) / (1 - gamma) "
-                f"for the entries never updated) or a finite number, got {q_init!r}."
+                f"{algorithm}: q_init must be {OPTIMISTIC!r} (the default: the entries never updated hold the largest "
+                f"discounted run of rewards seen, at least 0) or a finite number, got {q_init!r}."
             )
         return q_init
     return check_q_init(q_init, algorithm)
@@ -110,10 +116,15 @@ def refresh_interval(n_states: int) -> int:
     return max(MIN_REFRESH_STEPS, n_states // 10)
 
 
-def optimistic_bound(reward_max: float, gamma: float) -> float:
-    """``max(0, r_max) / (1 - gamma)``: no discounted return, episodic or continuing, of rewards
-    <= ``r_max`` exceeds it."""
-    return max(0.0, float(reward_max)) / (1.0 - gamma)
+def discounted_run(previous: float, reward: float, gamma: float) -> float:
+    """``reward + gamma * previous``: the discounted run of rewards ending at this step, read
+    backwards (``previous`` is 0 at an episode's start). Its largest value is the optimistic start."""
+    return reward + gamma * previous
+
+
+def optimistic_bound(best_run: float) -> float:
+    """``max(0, G)``, ``G`` the largest discounted run of rewards seen (:func:`discounted_run`)."""
+    return max(0.0, float(best_run))
 
 
 @numba.njit(cache=True)

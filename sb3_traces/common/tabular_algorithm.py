@@ -91,7 +91,7 @@ class TabularAlgorithm(BaseAlgorithm):
     :param exploration: ``"boltzmann"`` (default, as in the paper) or ``"epsilon_greedy"``
     :param epsilon: exploration probability for ``"epsilon_greedy"`` (a float or a schedule)
     :param q_init: initial value of the table: ``"optimistic"`` (default: every entry never updated
-        holds ``max(0, r_max) / (1 - gamma)``, ``r_max`` the largest reward seen so far), or a number
+        holds the largest discounted run of rewards seen so far, at least 0), or a number
     :param relative_temperature: with ``temperature="auto"``, T as a fraction of the mean action gap
         (None: the algorithm's own default, ``default_relative_temperature``)
     :param log_interval: default number of episodes between two log dumps (``learn`` can override)
@@ -186,7 +186,7 @@ class TabularAlgorithm(BaseAlgorithm):
         self.epsilon = epsilon
         self.q_init = q_init
         self.relative_temperature = float(relative_temperature)
-        self._reward_max = 0.0  # the largest reward seen (saved with the model): the optimistic bound's r_max
+        self._best_run = 0.0  # the largest discounted run of rewards seen (saved with the model): the optimistic start
         self.log_interval = int(log_interval)
         self.algorithm_name = name
         if _init_setup_model:
@@ -239,19 +239,19 @@ class TabularAlgorithm(BaseAlgorithm):
 
     @property
     def initial_value(self) -> float:
-        """The value of a table entry never updated: ``q_init``, or the optimistic bound
-        ``max(0, r_max) / (1 - gamma)`` of the rewards seen so far (with a single action, a
-        prediction problem, there is nothing to explore and entries start at 0)."""
+        """The value of a table entry never updated: ``q_init``, or the optimistic start
+        ``max(0, G)``, ``G`` the largest discounted run of rewards seen so far (with a single action,
+        a prediction problem, there is nothing to explore and entries start at 0)."""
         if self.q_init == scale_free.OPTIMISTIC:
             if self.action_space.n < 2:
                 return 0.0
-            return scale_free.optimistic_bound(self._reward_max, self.gamma)
+            return scale_free.optimistic_bound(self._best_run)
         return self.q_init
 
-    def _raise_optimistic_bound(self, table: np.ndarray, reward: float) -> None:
-        """A reward above every earlier one raises the bound of the entries never updated."""
+    def _raise_optimistic_bound(self, table: np.ndarray, best_run: float) -> None:
+        """A discounted run of rewards above every earlier one raises the entries never updated."""
         old = self.initial_value
-        self._reward_max = reward
+        self._best_run = best_run
         scale_free.raise_bound(table, old, self.initial_value)
 
     @property
@@ -278,10 +278,11 @@ class TabularAlgorithm(BaseAlgorithm):
         n_envs = self.n_envs if getattr(self, "n_envs", None) else 1
         self._learner_state = self._allocate_learner_state(n_envs)
         self._stats = np.zeros(N_COUNTERS)  # since the last log dump, and since the monitor's window began
+        self._reward_runs = np.zeros(n_envs)  # per env, the discounted run of rewards so far this episode
         self._n_updates = 0
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_learner_state", "_stats", "_monitor"]
+        return [*super()._excluded_save_params(), "_learner_state", "_stats", "_monitor", "_reward_runs"]
 
     def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
         """Replace the environment; the trace sets start empty for the new env(s)."""
@@ -378,7 +379,8 @@ class TabularAlgorithm(BaseAlgorithm):
         Without a callback (``callback=None``, no progress bar) SB3's per-step callback calls are
         skipped: they would call nothing. The scale-free defaults (``common/exploration.py``) act
         here: the automatic temperature is refreshed every ``refresh_interval`` steps, and a
-        reward above every earlier one raises the optimistic bound before the step's update.
+        discounted run of rewards above every earlier one raises the optimistic start before the
+        step's update.
         """
         env, encoder, name, n_envs = self.env, self.policy.encoder, type(self).__name__, self.env.num_envs
         calls_back = not (type(callback) is ConvertCallback and callback.callback is None)
@@ -399,6 +401,7 @@ class TabularAlgorithm(BaseAlgorithm):
         if monitor is not None:
             monitor.start_window(self._stats)
         loop_actions, all_continuing = loop.actions, np.zeros(n_envs, dtype=np.int8)
+        runs = self._reward_runs
         act_envs, step_for_rewards = compiled_act_batch(type(self), loop), {}  # step entry per reward dtype
         reward_dtype = step_envs = None
         progress = self._current_progress_remaining
@@ -440,9 +443,15 @@ class TabularAlgorithm(BaseAlgorithm):
                     )
                 step_envs = step_for_rewards[reward_dtype]
             if optimistic:
-                step_max = float(rewards[0] if n_envs == 1 else rewards.max())
-                if step_max > self._reward_max and math.isfinite(step_max):  # a non-finite reward is refused below
-                    self._raise_optimistic_bound(table, step_max)
+                if n_envs == 1:
+                    runs[0] = best = scale_free.discounted_run(float(runs[0]), float(rewards[0]), self.gamma)
+                else:
+                    runs[:] = scale_free.discounted_run(runs, rewards, self.gamma)
+                    best = float(runs.max())
+                if best > self._best_run and math.isfinite(best):  # a non-finite reward is refused below
+                    self._raise_optimistic_bound(table, best)
+                if any_done:
+                    runs[dones] = 0.0  # the next reward starts an episode's run
             beta = constant_beta if constant_beta is not None else float(self.lr_schedule(self._current_progress_remaining))
             updates = step_envs(loop, rewards, outcomes, next_states, new_states, beta)
             if updates == INVALID_STEP:

@@ -11,6 +11,7 @@ from sb3_traces import ALGOS, CTrace, PTrace, QLearning
 from sb3_traces.common.exploration import (
     TIED_TEMPERATURE,
     auto_temperature,
+    discounted_run,
     mean_action_gap,
     optimistic_bound,
     raise_bound,
@@ -31,45 +32,56 @@ def test_raise_bound_lifts_only_the_entries_at_the_old_bound():
     np.testing.assert_array_equal(q, [[7.0, 0.5], [7.0, 7.0], [-1.0, 2.0000001]])
 
 
-def test_optimistic_bound_is_zero_for_rewards_below_zero():
-    assert optimistic_bound(-3.0, 0.9) == 0.0
-    assert optimistic_bound(2.0, 0.9) == pytest.approx(20.0)
+def test_the_optimistic_start_is_the_best_discounted_run_and_never_below_zero():
+    run, best = 0.0, 0.0
+    for reward in (1.0, 2.0, -5.0, 3.0):
+        run = discounted_run(run, reward, 0.5)
+        best = max(best, run)
+    assert best == 2.5  # 1, then 2 + 0.5 * 1 = 2.5, then -3.75, then 3 - 1.875 = 1.125
+    assert optimistic_bound(best) == 2.5
+    assert optimistic_bound(-3.0) == 0.0  # rewards <= 0 (the cart-pole's failure signal): U = 0
 
 
 def _hexapod_run(reward_scale: float, steps: int = 3_000):
-    rewards = []
+    rewards, ends = [], []
 
     class Recorder(gym.Wrapper):
         def step(self, action):
             result = self.env.step(action)
             rewards.append(result[1])
+            ends.append(result[2] or result[3])
             return result
 
-    env = Recorder(gym.make("Hexapod-v0", reward_scale=reward_scale))
+    env = Recorder(gym.make("Hexapod-v0", reward_scale=reward_scale, max_episode_steps=700))
     model = CTrace(env, seed=3, gamma=0.9)
     model.learn(steps)
-    return model, np.array(rewards)
+    return model, np.array(rewards), np.array(ends)
 
 
 def test_scaling_the_reward_scales_the_table_and_changes_nothing_else():
     """Scaling every reward by 4 (exact in floating point) scales the automatic temperature, the
     optimistic bound and so every entry by 4: the same actions, bit for bit. With a fixed T the
     runs would differ."""
-    base, base_rewards = _hexapod_run(1.0)
-    scaled, scaled_rewards = _hexapod_run(4.0)
+    base, base_rewards, _ = _hexapod_run(1.0)
+    scaled, scaled_rewards, _ = _hexapod_run(4.0)
     np.testing.assert_array_equal(scaled_rewards, 4.0 * base_rewards)
     np.testing.assert_array_equal(scaled.q_table, 4.0 * base.q_table)
     assert scaled.policy.temperature == 4.0 * base.policy.temperature
     assert base.policy.temperature != TIED_TEMPERATURE
 
 
-def test_untried_entries_hold_the_bound_of_the_largest_reward_seen():
-    model, rewards = _hexapod_run(1.0)
-    bound = max(0.0, rewards.max()) / (1.0 - 0.9)
-    assert model.initial_value == bound > 0.0
-    untried = model.q_table == bound
+def test_untried_entries_hold_the_best_discounted_run_of_rewards_seen():
+    model, rewards, ends = _hexapod_run(1.0)
+    run, best = 0.0, 0.0
+    for reward, end in zip(rewards.astype(np.float32), ends):  # the learner sees float32 rewards
+        run = float(reward) + 0.9 * run
+        best = max(best, run)
+        run = 0.0 if end else run  # a new episode (here the 700-step time limit) starts a new run
+    assert ends.sum() == 4 and model.initial_value == best > 0.0
+    # never above the bound on any discounted return of the rewards seen, and well below it here
+    assert best < 0.7 * rewards.max() / (1.0 - 0.9)
+    untried = model.q_table == best
     assert untried.sum() > 100  # most of the 4,096 entries are never reached in 3,000 steps
-    assert model.q_table.max() == bound  # no learnt value above the bound
 
 
 @pytest.mark.parametrize("name", ["ctrace", "qlearning", "ptrace"])
@@ -88,7 +100,7 @@ def test_a_single_action_starts_at_zero():
 
 
 def test_the_bound_and_the_temperature_mode_survive_save_and_load(tmp_path):
-    model, rewards = _hexapod_run(1.0, steps=1_000)
+    model, _, _ = _hexapod_run(1.0, steps=1_000)
     model.save(tmp_path / "m")
     loaded = CTrace.load(tmp_path / "m", env="Hexapod-v0")
     assert loaded.temperature == "auto" and loaded.q_init == "optimistic"

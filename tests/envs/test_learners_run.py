@@ -26,16 +26,19 @@ def test_ctrace_as_written_learns_what_the_definition_gives(env_id, steps):
     recorded = CTrace(env, seed=0).learn(steps)
     np.testing.assert_array_equal(recorded.q_table, as_written.q_table)
     reference = ReferenceLearner("ctrace", np.zeros_like(recorded.q_table), 1, recorded.gamma)
-    non_policy, reward_max = 0, 0.0
+    # q_init="optimistic": entries never updated hold the largest discounted run of rewards seen
+    non_policy, run, best = 0, 0.0, 0.0
     for s, a, _, r, outcome, s_next in env.steps:
-        if r > reward_max:  # q_init="optimistic": entries never updated follow max(0, r_max) / (1 - gamma)
-            old, new = reward_max / (1 - recorded.gamma), r / (1 - recorded.gamma)
-            reference.q[reference.q == old] = new
-            reward_max = r
+        run = r + recorded.gamma * run
+        if run > best:
+            reference.q[reference.q == best] = run
+            best = run
         non_policy += not reference.step(0, s, a, r, outcome, s_next, 0.5)
+        if outcome:  # the episode ended (terminated or truncated): the next reward starts a new run
+            run = 0.0
     np.testing.assert_allclose(recorded.q_table, reference.q, rtol=1e-10, atol=1e-12)
     assert len(env.steps) == steps and non_policy > 0 and np.count_nonzero(reference.q) > 0
-    assert recorded.initial_value == reward_max / (1 - recorded.gamma)
+    assert recorded.initial_value == best
 
 
 @pytest.mark.parametrize("env_id", ["HexapodContinuous-v0", "NoisyCartPole-v0"])
