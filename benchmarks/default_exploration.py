@@ -13,7 +13,9 @@ declares (the cart-pole 0.99, the hexapod 0.9), ties to the larger value (more e
 P-Trace suits episodic tasks only (it drops a truncated episode's returns), so the cart-pole
 alone. The table of every cell is the report; ``docs/algorithms.md`` discusses it.
 
-Writes ``results.jsonl`` and ``report.md``::
+Writes ``results.jsonl`` and ``report.md``; ``results_first_start_rule.jsonl`` holds the hexapod
+runs made under the first optimistic start (``FIRST_RULE``), which the report shows beside the
+current one::
 
     python -m benchmarks.default_exploration --scale quick
     python -m benchmarks.default_exploration --scale paper
@@ -21,6 +23,7 @@ Writes ``results.jsonl`` and ``report.md``::
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -48,6 +51,10 @@ LEARNERS: dict[str, dict[str, Any]] = {
 }
 RATIOS = (0.01, 0.02, 0.03, 0.05, 0.1, 0.2)
 Q_INIT_VARIANTS = (310.0, 620.0)
+#: the first optimistic start, replaced because it held ~3 times a walking policy's value on the
+#: hexapod; its hexapod runs (made by the version that had it) are kept as the start's sensitivity
+FIRST_RULE = "every untried entry at max(0, r_max) / (1 - gamma), r_max the largest single reward: about 2,000"
+FIRST_RULE_RESULTS = "results_first_start_rule.jsonl"
 #: each scale is a list of blocks; "declared" = each task at the discount it declares. The paper
 #: scale: every learner at the declared discounts (the rule's data), and the two learners the
 #: paper compares on the hexapod at three discounts (the sensitivity behind the declared ones)
@@ -158,8 +165,8 @@ def chosen_ratios(records: list[dict[str, Any]]) -> dict[str, tuple[float, int]]
     return chosen
 
 
-def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
-    ratios = sorted({r["key"]["settings"]["relative_temperature"] for r in records})
+def success_rows(records: list[dict[str, Any]], ratios: list[float]) -> list[list[str]]:
+    """Per learner, task and discount: runs at the bar / runs, at each ratio."""
     rows = []
     for name in dict.fromkeys(r["key"]["algorithm"] for r in records):
         for task in LEARNERS[name]["tasks"]:
@@ -169,18 +176,28 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
                     continue
                 declared = " (declared)" if gamma == TASKS[task]["discount"] else ""
                 rows.append([name, task, f"{gamma}{declared}", *[f"{k}/{n}" if n else "-" for k, n in counts]])
+    return rows
+
+
+def write_report(records: list[dict[str, Any]], scale: str, out: Path,
+                 first_rule: list[dict[str, Any]] | None = None) -> str:
+    """The report; ``first_rule``: the hexapod runs made under the first optimistic start
+    (``FIRST_RULE``), kept as the start's sensitivity."""
+    ratios = sorted({r["key"]["settings"]["relative_temperature"] for r in records})
+    rows = success_rows(records, ratios)
+    first_rule = first_rule or []
     chosen = chosen_ratios(records)
     start_rows = []
     task = "Hexapod-v0"
     gamma = TASKS[task]["discount"]
     for name in ("ctrace", "qlearning"):
         ratio = default_ratio(name)
-        starts = [("'optimistic' (the default)", None), *[(f"{q:g}", {**LEARNERS[name].get("hyper", {}), "q_init": q})
-                                                       for q in Q_INIT_VARIANTS]]
-        for label, hyper in starts:
-            cell = scores(records, name, task, ratio, gamma, hyper)
+        starts = [("'optimistic' (the default)", None, records), ("the first rule", None, first_rule),
+                  *[(f"{q:g}", {**LEARNERS[name].get("hyper", {}), "q_init": q}, records) for q in Q_INIT_VARIANTS]]
+        for label, hyper, source in starts:
+            cell = scores(source, name, task, ratio, gamma, hyper)
             if cell:
-                k, n = successes(records, name, task, ratio, gamma, hyper)
+                k, n = successes(source, name, task, ratio, gamma, hyper)
                 start_rows.append([name, label, f"{k}/{n}", " / ".join(f"{x:.2f}" for x in cell)])
     lines = [
         f"# The default exploration: relative temperature and discount ({scale} scale)",
@@ -197,10 +214,14 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
                        [[n, f"{ratio:g}", total] for n, (ratio, total) in chosen.items()]),
         "",
         *(["## The start's sensitivity on the hexapod", "",
-            "At each learner's default ratio and the declared discount: the optimistic bound (about 1,800-2,000 here: "
-            "max(0, r_max) / (1 - gamma) with single steps of up to ~200 mickeys) against fixed starts at 0.5 and 1 "
-            "times the gait's discounted reward (62 / (1 - 0.9) = 620). Greedy / gait per seed.", "",
+            "At each learner's default ratio and the declared discount: the optimistic start (the largest "
+            "discounted run of rewards seen, about 700-800 here after 20,000 steps) against the first rule "
+            f"({FIRST_RULE}) and fixed starts at 0.5 and 1 times the gait's discounted reward "
+            "(62 / (1 - 0.9) = 620). Greedy / gait per seed.", "",
             markdown_table(["learner", "q_init", "runs >= 0.8", "scores"], start_rows), ""] if start_rows else []),
+        *([f"Every hexapod cell under the first rule ({FIRST_RULE}):", "",
+           markdown_table(["learner", "task", "gamma", *[f"ratio {r:g}" for r in ratios]], success_rows(first_rule, ratios)),
+           ""] if first_rule else []),
         f"Command: `python -m benchmarks.default_exploration --scale {scale}`; raw results: `results.jsonl`.",
         "",
     ]
@@ -212,7 +233,9 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
 def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
     out.mkdir(parents=True, exist_ok=True)
     records = options.run(run_cell, keys(SCALES[scale]), out / "results.jsonl", "default-exploration runs")
-    write_report(records, scale, out)
+    first = out / FIRST_RULE_RESULTS
+    first_rule = [json.loads(line) for line in first.read_text().splitlines() if line.strip()] if first.exists() else []
+    write_report(records, scale, out, first_rule)
     return records
 
 
