@@ -116,8 +116,10 @@ def run_defaults(key: dict[str, Any]) -> dict[str, Any]:
     model = ALGOS[key["algorithm"]](env_id, seed=seed)
     model.learn(steps)
     temperature = getattr(model.policy, "temperature", None)
+    q_table_learner = isinstance(model.policy.learning_table, np.ndarray)  # AHC's and BOXES' tables have no start
+    start = float(model.initial_value) if q_table_learner and model.q_init == "optimistic" else None
     return {"score": score(env_id, model, seed), "gamma": float(model.gamma),
-            "final_temperature": None if temperature is None else float(temperature)}
+            "final_temperature": None if temperature is None else float(temperature), "optimistic_start": start}
 
 
 def keys(config: dict[str, Any]) -> list[dict[str, Any]]:
@@ -131,7 +133,7 @@ def keys(config: dict[str, Any]) -> list[dict[str, Any]]:
 
 
 def cell_text(env_id: str, scores: list[float]) -> str:
-    fmt = {"NoisyCartPoleBoxes-v0": "{:.0f}", "Hexapod-v0": "{:.2f}", "NonMarkov-v0": "{:.2f}",
+    fmt = {"NoisyCartPoleBoxes-v0": "{:.0f}", "Hexapod-v0": "{:.3f}", "NonMarkov-v0": "{:.2f}",
            "RandomWalk21-v0": "{:.3f}"}.get(env_id, "{:.0f}")
     text = " / ".join(fmt.format(s) for s in scores)
     bar = REACHES.get(env_id)
