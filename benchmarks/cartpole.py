@@ -99,6 +99,9 @@ READING_WHY = {
                                     "the integrated rates), proportional to that change",
 }
 CAPS = {"max_trials": 1_000_000, "max_steps": 50_000_000}
+#: a run the step cap stopped with fewer trials than ``bound_factor`` times the fastest median at
+#: zero noise is continued to ``max_steps`` (the same run: same seed and draws, a larger step cap)
+CONTINUATION = {"bound_factor": 1_000, "max_steps": 500_000_000}
 #: tuning runs use seeds from here on (the reported ones are 0-19)
 TUNING_SEEDS_FROM = 100
 #: the levels of the summary in REPORT.md
@@ -139,6 +142,7 @@ SCALES: dict[str, dict[str, Any]] = {
         # (primary seeds, variant seeds) per round: on the shared machine the whole grid may not
         # fit the CPU budget, and fewer seeds on every cell beat cells with none
         "rounds": ((6, 3), (10, 5), (20, 10)),
+        "continuation": CONTINUATION,
     },
 }
 
@@ -247,6 +251,60 @@ def deep_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
     return sorted(keys, key=lambda k: k["seed"])
 
 
+def fastest_median(primary: list[dict[str, Any]]) -> float | None:
+    """The lowest median trials to criterion at zero noise over the (learner, model) cells of the
+    primary grid whose median is known (not a censored bound); None if there is none."""
+    from benchmarks.cartpole_analysis import censored_median
+
+    cells: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for record in primary:
+        env = record["key"]["settings"]["env"]
+        if env["noise_level"] == 0.0:
+            cells.setdefault((record["key"]["algorithm"], env["noise_model"]), []).append(record["result"])
+    known = [m.low for m in map(censored_median, cells.values()) if not m.censored]
+    return min(known) if known else None
+
+
+def continuation_keys(records: list[dict[str, Any]], fastest: float, continuation: dict[str, int]) -> list[dict[str, Any]]:
+    """The key, at the continuation's step cap, of every run the step cap stopped with fewer than
+    ``bound_factor * fastest`` trials: its lower bound is too low to test a ratio that large."""
+    keys = []
+    for record in records:
+        result, key = record["result"], record["key"]
+        if (result["stopped_by"] == "max_total_steps" and result["trials"] < continuation["bound_factor"] * fastest
+                and key["settings"]["max_steps"] < continuation["max_steps"]):
+            keys.append({**key, "settings": {**key["settings"], "max_steps": continuation["max_steps"]}})
+    return keys
+
+
+def latest(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Each run once, in order: where a run was continued to a larger step cap, the continuation."""
+    from sb3_traces.sweep.grid import run_id
+
+    def without_step_cap(record) -> str:
+        key = record["key"]
+        return run_id({**key, "settings": {**key["settings"], "max_steps": None}})
+
+    longest: dict[str, dict[str, Any]] = {}
+    for record in records:
+        base = without_step_cap(record)
+        if base not in longest or record["key"]["settings"]["max_steps"] > longest[base]["key"]["settings"]["max_steps"]:
+            longest[base] = record
+    return [r for r in records if longest[without_step_cap(r)] is r]
+
+
+def with_continuations(config: dict[str, Any], primary, variants, run_keys) -> tuple[list, list]:
+    """``(primary, variants)`` with their short step-capped runs continued (``config["continuation"]``):
+    ``run_keys(file name, keys)`` runs (or, for a report, reads) the continuation keys. The fastest
+    median is taken from the runs at the grid's own caps, so the set of continued runs is fixed by them."""
+    continuation = config.get("continuation")
+    fastest = fastest_median(primary) if continuation else None
+    if fastest is None:
+        return primary, variants
+    return (latest([*primary, *run_keys("results.jsonl", continuation_keys(primary, fastest, continuation))]),
+            latest([*variants, *run_keys("variants.jsonl", continuation_keys(variants, fastest, continuation))]))
+
+
 def tuning_score(record: dict[str, Any]) -> float:
     """Trials to criterion, a censored run at its trials so far (lower is better)."""
     result = record["result"]
@@ -278,6 +336,8 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
                         f"cart-pole {what}, seeds 0-{seeds - 1}")
     primary = options.run(run_cartpole_key, primary_grid, out / "results.jsonl", "cart-pole runs")
     variants = options.run(run_cartpole_key, variant_grid, out / "variants.jsonl", "cart-pole variants")
+    primary, variants = with_continuations(config, primary, variants, lambda name, keys: options.run(
+        run_cartpole_key, keys, out / name, f"cart-pole {name.split('.')[0]} continued"))
     deep = options.run(run_cartpole_key, deep_keys(config), out / "deep_results.jsonl", "cart-pole SB3 baselines")
     write_report(scale, out, tuning, primary, variants, deep)
     return [*tuning, *primary, *variants, *deep]

@@ -34,8 +34,9 @@ from benchmarks.stats import format_ci
 
 CENSORED = (
     "A run is *censored* when it hit a cap (1,000,000 trials or 50,000,000 steps at the paper scale, whichever "
-    "came first) before any trial balanced 10,000 steps: its learning time is only known to exceed the trials it "
-    "ran. A cell's median is then given as a bound: `≥ N` when half the runs or more are censored (N = the median "
+    "came first; a run the step cap stopped with fewer than 1,000 times the fastest median's trials is continued "
+    "to 500,000,000 steps) before any trial balanced 10,000 steps: its learning time is only known to exceed the "
+    "trials it ran. A cell's median is then given as a bound: `≥ N` when half the runs or more are censored (N = the median "
     "with each censored run at its trials so far), otherwise exact or bracketed `a-b`; `(k/n c)` counts censored "
     "runs. Intervals of medians are distribution-free 95 % order-statistic intervals (`∞`: the upper end falls on a "
     "censored run). A censored run scores 0 robustness."
@@ -250,7 +251,24 @@ def censoring_summary(records, primary_c: list[Condition]) -> str:
         text += (f": {bounds.min() / fastest:,.0f}-{bounds.max() / fastest:,.0f}x the fastest median at 0 % "
                  f"({display(name)}, {fastest:,.0f} trials). A step-capped run's bound is low where its trials were "
                  "long: it balanced for a while in every trial without reaching the criterion")
-    return text + "."
+    text += "."
+    continued = [r for r in records if r["key"]["settings"]["max_steps"] > cartpole.CAPS["max_steps"]]
+    if continued:
+        learnt = sum(not r["result"]["censored"] for r in continued)
+        text += (f" {len(continued):,} runs were continued from the {cartpole.CAPS['max_steps']:,}-step cap to "
+                 f"{cartpole.CONTINUATION['max_steps']:,} steps (their bound at the first cap was below "
+                 f"{cartpole.CONTINUATION['bound_factor']:,}x the fastest median at that cap): {learnt:,} of them then "
+                 f"reached the criterion, {len(continued) - learnt:,} are still censored, and the continuation is what "
+                 "the tables and figures use.")
+    return text
+
+
+def continuation_text(scale: str) -> str:
+    continuation = cartpole.SCALES[scale].get("continuation")
+    if not continuation:
+        return ""
+    return (f", and a run the step cap stopped with fewer than {continuation['bound_factor']:,} times the fastest "
+            f"median's trials continued to {continuation['max_steps']:,} steps")
 
 
 def worker_hours(records) -> float:
@@ -279,7 +297,7 @@ def write_report(scale: str, out: Path, tuning, primary, variants, deep) -> str:
         figures += ["![readings: learning time](readings_learning_time.png)", "",
                     "![readings: robustness](readings_robustness.png)", ""]
     found = claims(primary, variants, chosen)
-    caps = primary[0]["key"]["settings"]
+    caps = cartpole.SCALES[scale]["caps"]
     temperatures = ", ".join(f"{display(n)} {t:g}" for n, t in chosen.items())
     readings_text = "; ".join(f"**{name}**: {why}" for name, why in cartpole.READING_WHY.items())
     lines = [
@@ -288,7 +306,7 @@ def write_report(scale: str, out: Path, tuning, primary, variants, deep) -> str:
         f"{len(primary):,} primary runs (the literal reading, both noise models, {runs_per_cell(*primary_c)} seeds per cell) and "
         f"{len(variants):,} variant runs; {worker_hours([*tuning, *primary, *variants]):.2f} worker-hours (wall time "
         f"per run on a shared 2-core machine). Caps: {caps['max_trials']:,} trials or {caps['max_steps']:,} steps, "
-        f"whichever first (recorded per run as `stopped_by`). Criterion: one trial of {cartpole.CRITERION:,} steps. "
+        f"whichever first (recorded per run as `stopped_by`){continuation_text(scale)}. Criterion: one trial of {cartpole.CRITERION:,} steps. "
         f"Learning trials start from uniform random states in ±0.05 per variable (ours: the paper does not say); the "
         f"zero start is a labelled variant. Robustness: {cartpole.RESTARTS} frozen greedy restarts from such states, "
         f"seeds {cartpole.ROBUSTNESS_SEED:,} + run seed. Every run is given learning rate {cartpole.LEARNING_RATE} "
@@ -370,9 +388,10 @@ def recorded(scale: str, out: Path) -> list[dict[str, Any]]:
 
     tuning = on_file("tuning.jsonl", cartpole.tuning_keys(config))
     chosen = chosen_temperatures(tuning)
-    return [*tuning, *on_file("results.jsonl", cartpole.primary_keys(config, chosen)),
-            *on_file("variants.jsonl", cartpole.variant_keys(config, chosen)),
-            *on_file("deep_results.jsonl", cartpole.deep_keys(config))]
+    primary, variants = cartpole.with_continuations(
+        config, on_file("results.jsonl", cartpole.primary_keys(config, chosen)),
+        on_file("variants.jsonl", cartpole.variant_keys(config, chosen)), on_file)
+    return [*tuning, *primary, *variants, *on_file("deep_results.jsonl", cartpole.deep_keys(config))]
 
 
 def main(argv: list[str] | None = None) -> None:
