@@ -401,7 +401,8 @@ class TabularAlgorithm(BaseAlgorithm):
         if monitor is not None:
             monitor.start_window(self._stats)
         loop_actions, all_continuing = loop.actions, np.zeros(n_envs, dtype=np.int8)
-        runs = self._reward_runs
+        # the discounted run of rewards of each env's episode (the optimistic start); with one env a float
+        runs, run, gamma, discounted_run = self._reward_runs, float(self._reward_runs[0]), self.gamma, scale_free.discounted_run
         act_envs, step_for_rewards = compiled_act_batch(type(self), loop), {}  # step entry per reward dtype
         reward_dtype = step_envs = None
         progress = self._current_progress_remaining
@@ -444,14 +445,16 @@ class TabularAlgorithm(BaseAlgorithm):
                 step_envs = step_for_rewards[reward_dtype]
             if optimistic:
                 if n_envs == 1:
-                    runs[0] = best = scale_free.discounted_run(float(runs[0]), float(rewards[0]), self.gamma)
+                    run = best = discounted_run(run, float(rewards[0]), gamma)
+                    if any_done:
+                        run = 0.0  # the next reward starts the episode's run
                 else:
-                    runs[:] = scale_free.discounted_run(runs, rewards, self.gamma)
+                    runs[:] = discounted_run(runs, rewards, gamma)
                     best = float(runs.max())
+                    if any_done:
+                        runs[dones] = 0.0
                 if best > self._best_run and math.isfinite(best):  # a non-finite reward is refused below
                     self._raise_optimistic_bound(table, best)
-                if any_done:
-                    runs[dones] = 0.0  # the next reward starts an episode's run
             beta = constant_beta if constant_beta is not None else float(self.lr_schedule(self._current_progress_remaining))
             updates = step_envs(loop, rewards, outcomes, next_states, new_states, beta)
             if updates == INVALID_STEP:
@@ -476,6 +479,8 @@ class TabularAlgorithm(BaseAlgorithm):
                 self._episode_num += int(dones.sum())
                 if log_interval and self._episode_num // log_interval > episodes_before // log_interval:
                     self.dump_logs()
+        if n_envs == 1:
+            runs[0] = run  # the episode's run goes on in a later learn(reset_num_timesteps=False)
 
     def dump_logs(self) -> None:
         """SB3's rollout/time keys plus what shows a trace learner at work (share of non-policy

@@ -78,6 +78,7 @@ def test_untried_entries_hold_the_best_discounted_run_of_rewards_seen():
         best = max(best, run)
         run = 0.0 if end else run  # a new episode (here the 700-step time limit) starts a new run
     assert ends.sum() == 4 and model.initial_value == best > 0.0
+    assert model._reward_runs[0] == run != 0.0  # kept for a later learn(reset_num_timesteps=False)
     # never above the bound on any discounted return of the rewards seen, and well below it here
     assert best < 0.7 * rewards.max() / (1.0 - 0.9)
     untried = model.q_table == best
