@@ -122,8 +122,9 @@ SCALES: dict[str, dict[str, Any]] = {
     },
     "paper": {
         "caps": CAPS, "levels": PAPER_LEVELS, "seeds": range(20),
-        # the grid brackets every learner's best T (0.005 was the smallest of a first grid, on 10 seeds)
-        "tuning": {"temperatures": (0.001, 0.002, 0.005, 0.01, 0.02, 0.05),
+        # the grid brackets every learner's best T (0.005 was the smallest of a first grid, on 10
+        # seeds; 0.0005 was added when P-Trace and Q-Trace chose 0.001, the then smallest: neither moved)
+        "tuning": {"temperatures": (0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05),
                    "seeds": range(TUNING_SEEDS_FROM, TUNING_SEEDS_FROM + 20)},
         "readings": {"levels": _levels(0.0, 0.02, 0.04, 0.06, 0.08), "seeds": range(10)},
         "zero_start": {"levels": {"proportional": _levels(0.0, 0.02), "normalised": _levels(0.0, 0.04, 0.08)},
