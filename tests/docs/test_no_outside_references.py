@@ -14,9 +14,6 @@ REPO = Path(__file__).resolve().parents[2]
 OUTSIDE = re.compile(
     r"\b(EXPERIMENTS|DESIGN|ALGORITHMS)\.md|(?i:\bthe spec\b|\bspec offers\b|shared/spec|\.\./shared|\bissues? #?\d+)"
 )
-#: files being rewritten on other branches, each with a reference the merge removes; when it is
-#: gone the test fails until the file leaves this list
-IN_FLIGHT: dict[str, str] = {}
 
 
 def _project_files() -> list[str]:
@@ -34,11 +31,6 @@ def _references(name: str) -> list[str]:
 
 
 def test_nothing_outside_tests_points_at_documents_the_repository_does_not_have():
-    found = [line for name in _project_files() if name not in IN_FLIGHT for line in _references(name)]
+    found = [line for name in _project_files() for line in _references(name)]
     assert not found, "point these at docs/ or say the thing itself:\n" + "\n".join(found)
 
-
-@pytest.mark.parametrize("name", sorted(IN_FLIGHT))
-def test_in_flight_files_still_need_their_scrub(name):
-    """An exemption lasts only while its file still has such a reference."""
-    assert not (REPO / name).exists() or _references(name), f"{name} is clean now: remove it from IN_FLIGHT"
