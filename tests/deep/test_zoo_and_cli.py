@@ -68,7 +68,7 @@ def test_every_shipped_entry_builds_its_model(algo):
     for env_id in module.hyperparams:
         if env_id == "default" or "/" in env_id:
             continue
-        entry = module.hyperparams[env_id]  # a fresh copy (items() would hand out the shipped dicts)
+        entry = module.hyperparams[env_id]  # a fresh copy
         entry.pop("n_timesteps"), entry.pop("callback")
         model = DEEP_TRACE_ALGOS[algo](env=gym.make(env_id), seed=0, device="cpu", **entry)
         assert model.batch_size == RL_ZOO_DQN_CARTPOLE["batch_size"]

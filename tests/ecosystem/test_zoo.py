@@ -216,3 +216,11 @@ class _RangeEndSampler(optuna.samplers.BaseSampler):
 
     def sample_independent(self, study, trial, param_name, distribution):
         return distribution.low if self.end == "low" else distribution.high
+
+
+def test_the_shipped_table_hands_out_copies_however_it_is_read():
+    table = for_algorithm("ctrace")
+    for entry in [table["Hexapod-v0"], table.get("Hexapod-v0"), dict(table.items())["Hexapod-v0"],
+                  next(iter(table.values()))]:
+        entry.clear()  # rl-zoo3 deletes keys of the entry it reads
+    assert table["Hexapod-v0"]["n_timesteps"] > 0 and all(table.values())

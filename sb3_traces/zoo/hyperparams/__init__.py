@@ -78,6 +78,12 @@ class FreshCopies(dict):
     def get(self, key: str, default: Any = None) -> Any:
         return self[key] if key in self else default
 
+    def values(self) -> list[Any]:
+        return [self[key] for key in self]
+
+    def items(self) -> list[tuple[str, Any]]:
+        return [(key, self[key]) for key in self]
+
 
 #: the deep trace learners, whose modules hold their own tables (DQN's settings; see ``ctrace_dqn``)
 DEEP_MODULES = ("ctrace_dqn", "ptrace_dqn")
