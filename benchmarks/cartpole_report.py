@@ -255,11 +255,10 @@ def censoring_summary(records, primary_c: list[Condition]) -> str:
     continued = [r for r in records if r["key"]["settings"]["max_steps"] > cartpole.CAPS["max_steps"]]
     if continued:
         learnt = sum(not r["result"]["censored"] for r in continued)
-        text += (f" {len(continued):,} runs were continued from the {cartpole.CAPS['max_steps']:,}-step cap to "
-                 f"{cartpole.CONTINUATION['max_steps']:,} steps (their bound at the first cap was below "
-                 f"{cartpole.CONTINUATION['bound_factor']:,}x the fastest median at that cap): {learnt:,} of them then "
-                 f"reached the criterion, {len(continued) - learnt:,} are still censored, and the continuation is what "
-                 "the tables and figures use.")
+        text += (f" Continued from the {cartpole.CAPS['max_steps']:,}-step cap to {cartpole.CONTINUATION['max_steps']:,} "
+                 f"steps (their bound at the first cap was below {cartpole.CONTINUATION['bound_factor']:,}x the fastest "
+                 f"median at that cap): {len(continued):,} runs, of which {learnt:,} then reached the criterion and "
+                 f"{len(continued) - learnt:,} stayed censored; the tables and figures use the continuations.")
     return text
 
 
