@@ -32,6 +32,7 @@ import numpy as np
 from benchmarks.experiment_cli import SweepOptions, experiment_main
 from benchmarks.markdown import markdown_table
 from benchmarks.nonmarkov_reference import deterministic, memoryless_payoff
+from benchmarks.stats import proportion_ci
 from sb3_traces.sweep import make_grid
 
 Q_TABLE_LEARNERS = ("ctrace", "ptrace", "qtrace", "qlearning", "sarsa_lambda", "q_lambda")
@@ -49,7 +50,9 @@ REACHES = {"NoisyCartPoleBoxes-v0": 1_000, "Hexapod-v0": 0.8, "NonMarkov-v0": 1.
 HEXAPOD_EVAL_STEPS = 2_000
 SCALES = {
     "quick": {"envs": ("NoisyCartPoleBoxes-v0", "Hexapod-v0"), "learners": ("ctrace", "qlearning"), "seeds": range(1)},
-    "paper": {"envs": tuple(LEARNERS), "learners": None, "seeds": range(3)},
+    # the table holds seeds 0-2; on the two tasks with a bar, seeds 3-9 too, for each learner's rate
+    "paper": {"envs": tuple(LEARNERS), "learners": None, "seeds": range(3),
+              "rates": {"envs": ("NoisyCartPoleBoxes-v0", "Hexapod-v0"), "seeds": range(10)}},
 }
 
 
@@ -126,9 +129,13 @@ def keys(config: dict[str, Any]) -> list[dict[str, Any]]:
     from sb3_traces.recommended import recommendation
 
     grid = []
-    for env_id in config["envs"]:
-        names = [n for n in LEARNERS[env_id] if config["learners"] is None or n in config["learners"]]
-        grid += make_grid(names, [env_id], config["seeds"], [{"steps": recommendation(env_id).n_timesteps}])
+    blocks = [(config["envs"], config["seeds"])]
+    if "rates" in config:
+        blocks.append((config["rates"]["envs"], [s for s in config["rates"]["seeds"] if s not in config["seeds"]]))
+    for envs, seeds in blocks:
+        for env_id in envs:
+            names = [n for n in LEARNERS[env_id] if config["learners"] is None or n in config["learners"]]
+            grid += make_grid(names, [env_id], seeds, [{"steps": recommendation(env_id).n_timesteps}])
     return grid
 
 
@@ -152,9 +159,29 @@ UNITS = {
 }
 
 
+def rate_rows(records: list[dict[str, Any]], names: list[str]) -> list[list[str]]:
+    """Per env with a bar: each learner's runs at the bar / runs, with Wilson's 95 % interval."""
+    rows = []
+    for env_id in dict.fromkeys(r["key"]["domain"] for r in records):
+        cells = []
+        for name in names:
+            scores = [r["result"]["score"] for r in records if r["key"]["domain"] == env_id and r["key"]["algorithm"] == name]
+            if not scores:
+                cells.append("-")
+                continue
+            k = sum(s >= REACHES[env_id] for s in scores)
+            low, high = proportion_ci(k, len(scores))
+            cells.append(f"{k}/{len(scores)} [{low:.0%}-{high:.0%}]")
+        rows.append([f"`{env_id}`", *cells])
+    return rows
+
+
 def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
     from sb3_traces.recommended import recommendation
 
+    config = SCALES[scale]
+    rated = [r for r in records if r["key"]["domain"] in config.get("rates", {}).get("envs", ())]
+    records = [r for r in records if r["key"]["seed"] in config["seeds"]]
     envs = list(dict.fromkeys(r["key"]["domain"] for r in records))
     names = list(dict.fromkeys(r["key"]["algorithm"] for r in records))
     seeds = sorted({r["key"]["seed"] for r in records})
@@ -174,6 +201,12 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
         "",
         markdown_table(["env", "steps", "score", *names], rows),
         "",
+        *([f"## Rates over seeds {min(config['rates']['seeds'])}-{max(config['rates']['seeds'])}", "",
+           "Runs that reach the bar (the cart-pole balanced >= 1,000 steps greedily, the hexapod at >= 0.8 of the "
+           "gait) / runs, with Wilson's 95 % interval: three seeds say little, ten a little more.", "",
+           markdown_table(["env", *[n for n in names if any(r["key"]["algorithm"] == n for r in rated)]],
+                          rate_rows(rated, [n for n in names if any(r["key"]["algorithm"] == n for r in rated)])), ""]
+          if rated else []),
         f"Command: `python -m benchmarks.defaults --scale {scale}`; raw results: `results.jsonl`.",
         "",
     ]

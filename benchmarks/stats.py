@@ -63,6 +63,16 @@ def format_ci(values: Sequence[float], digits: int = 3) -> str:
     return f"{mean:.{digits}f}" if math.isnan(half) else f"{mean:.{digits}f} ± {half:.{digits}f}"
 
 
+def proportion_ci(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson's 95 % score interval ``(low, high)`` for a share of ``successes`` in ``n`` runs."""
+    if n < 1 or not 0 <= successes <= n:
+        raise ValueError(f"proportion_ci needs 0 <= successes <= n and n >= 1, got {successes} of {n}")
+    share = successes / n
+    centre = (share + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(share * (1 - share) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
 def difference_ci(a: Sequence[float], b: Sequence[float], confidence: float = 0.95) -> tuple[float, float]:
     """``(mean(a) - mean(b), half_width)`` of Welch's t interval (unequal variances; Welch-
     Satterthwaite degrees of freedom, rounded down). Half-width NaN with fewer than 2 values each."""

@@ -35,7 +35,8 @@ def test_the_environment_table_is_the_recommendations():
 
 def test_the_defaults_table_is_the_committed_report_s():
     report = (REPO / "benchmarks" / "results" / "defaults" / "report.md").read_text()
-    table = [line for line in report.splitlines() if line.startswith("|")]
+    first = report[report.index("\n|"):]  # the report's first table (the rates table follows it)
+    table = [line for line in first[: first.index("\n\n") + 1].splitlines() if line.startswith("|")]
     shown = [line for line in _block(README.read_text(), "defaults-table").splitlines() if line.startswith("|")]
     assert table and shown == table
 

@@ -19,7 +19,7 @@ from benchmarks.nonmarkov_reference import (
     reference_points,
     td_fixed_point,
 )
-from benchmarks.stats import mean_ci, t_quantile
+from benchmarks.stats import mean_ci, proportion_ci, t_quantile
 
 
 @pytest.mark.parametrize("df, expected", [(1, 12.706205), (4, 2.776445), (9, 2.262157), (19, 2.093024), (100, 1.983972)])
@@ -34,6 +34,14 @@ def test_mean_ci_by_hand():
     assert math.isnan(mean_ci([7.0])[1])
     with pytest.raises(ValueError, match="at least one"):
         mean_ci([])
+
+
+def test_wilson_intervals_match_the_tables():
+    # Wilson's score interval at 95 %: 1 of 3 -> 6.1-79.2 %, 5 of 10 -> 23.7-76.3 %, 0 of 10 -> 0-27.8 %
+    for (k, n), (low, high) in {(1, 3): (0.0615, 0.7923), (5, 10): (0.2366, 0.7634), (0, 10): (0.0, 0.2775)}.items():
+        assert proportion_ci(k, n) == pytest.approx((low, high), abs=1e-4)
+    with pytest.raises(ValueError, match="0 <= successes <= n"):
+        proportion_ci(4, 3)
 
 
 def test_random_payoff_by_hand():
