@@ -109,7 +109,8 @@ def cartpole_section(records: list[dict[str, Any]]) -> tuple[list[str], list[lis
     found = cartpole_report.claims(primary, variants, chosen)
     names = cartpole_report.learner_names(primary)
     rows = []
-    for condition in cartpole_report.primary_conditions(primary, chosen):
+    primary_conditions = cartpole_report.primary_conditions(primary, chosen)
+    for condition in primary_conditions:
         shown = [level for level in cartpole.HEADLINE_LEVELS if level in condition.levels()]
         for name in names:
             medians = [condition.median(name, level) for level in shown]
@@ -117,15 +118,18 @@ def cartpole_section(records: list[dict[str, Any]]) -> tuple[list[str], list[lis
             rows.append([condition.label, cartpole_report.display(name),
                          *[m.text(interval=False) if m else "-" for m in medians], *robust])
         header_levels = shown
-    caps = primary[0]["key"]["settings"]
+    # the grid's own caps (a continued run has a larger step cap)
+    caps = {"max_trials": primary[0]["key"]["settings"]["max_trials"],
+            "max_steps": min(r["key"]["settings"]["max_steps"] for r in primary)}
     lines = [
         "## 1. Noisy pole-and-cart",
         "",
         f"{len(primary):,} primary runs: the literal reading of the noise (sensor noise and a disturbance of the true "
-        f"state every step), both noise models, {cartpole_report.runs_per_cell(*cartpole_report.primary_conditions(primary, chosen))} seeds per cell, random start "
+        f"state every step), both noise models, {cartpole_report.runs_per_cell(*primary_conditions)} seeds per cell, random start "
         f"states, caps {caps['max_trials']:,} trials or {caps['max_steps']:,} steps; {len(variants):,} variant runs "
         "(alternative readings on model 1, the zero start, the temperature). "
-        + cartpole_report.CENSORED + " Per-level tables, the exploration rule, every variant and the SB3 baselines "
+        + cartpole_report.CENSORED + " " + cartpole_report.censoring_summary([*primary, *variants], primary_conditions)
+        + " Per-level tables, the exploration rule, every variant and the SB3 baselines "
         "(an earlier protocol): [cartpole/report.md](cartpole/report.md).",
         "",
         markdown_table(["reading, model", "algorithm", *[f"median trials, {level:.0%}" for level in header_levels],
