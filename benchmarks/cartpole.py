@@ -252,9 +252,9 @@ def deep_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
     return sorted(keys, key=lambda k: k["seed"])
 
 
-def fastest_median(primary: list[dict[str, Any]]) -> float | None:
-    """The lowest median trials to criterion at zero noise over the (learner, model) cells of the
-    primary grid whose median is known (not a censored bound); None if there is none."""
+def fastest_median(primary: list[dict[str, Any]]) -> tuple[float, str] | None:
+    """``(median, learner)``: the lowest median trials to criterion at zero noise over the (learner,
+    model) cells of the primary grid whose median is known (not a censored bound); None if there is none."""
     from benchmarks.cartpole_analysis import censored_median
 
     cells: dict[tuple[str, str], list[dict[str, Any]]] = {}
@@ -262,7 +262,7 @@ def fastest_median(primary: list[dict[str, Any]]) -> float | None:
         env = record["key"]["settings"]["env"]
         if env["noise_level"] == 0.0:
             cells.setdefault((record["key"]["algorithm"], env["noise_model"]), []).append(record["result"])
-    known = [m.low for m in map(censored_median, cells.values()) if not m.censored]
+    known = [(m.low, name) for (name, _), m in zip(cells, map(censored_median, cells.values())) if not m.censored]
     return min(known) if known else None
 
 
@@ -299,9 +299,10 @@ def with_continuations(config: dict[str, Any], primary, variants, run_keys) -> t
     ``run_keys(file name, keys)`` runs (or, for a report, reads) the continuation keys. The fastest
     median is taken from the runs at the grid's own caps, so the set of continued runs is fixed by them."""
     continuation = config.get("continuation")
-    fastest = fastest_median(primary) if continuation else None
-    if fastest is None:
+    found = fastest_median(primary) if continuation else None
+    if found is None:
         return primary, variants
+    fastest = found[0]
     return (latest([*primary, *run_keys("results.jsonl", continuation_keys(primary, fastest, continuation))]),
             latest([*variants, *run_keys("variants.jsonl", continuation_keys(variants, fastest, continuation))]))
 

@@ -234,20 +234,20 @@ def readings_agree_at_zero(primary, variants) -> str:
             "run with the same learner, seed and settings." if compared else "")
 
 
-def censoring_summary(records, primary_c: list[Condition]) -> str:
+def censoring_summary(primary, variants) -> str:
     """How far the caps reach: the censored runs' lower bounds against the fastest median at 0 %."""
+    records = [*primary, *variants]
     censored = [r["result"] for r in records if r["result"]["censored"]]
     if not censored:
         return "No run was censored."
     caps = Counter(r["stopped_by"] for r in censored)
     bounds = np.array([r["trials"] for r in censored], dtype=float)
-    zero = [(c.median(n, 0.0), n) for c in primary_c for n in cartpole.LEARNERS if c.median(n, 0.0) is not None]
     text = (f"{len(censored):,} of {len(records):,} reported runs are censored: {caps.get('max_total_steps', 0):,} by "
             f"the step cap, {caps.get('max_trials', 0):,} by the trial cap. Their lower bounds run from "
             f"{bounds.min():,.0f} to {bounds.max():,.0f} trials (median {np.median(bounds):,.0f})")
-    known = [(m.low, n) for m, n in zero if not m.censored]
-    if known:
-        fastest, name = min(known)
+    found = cartpole.fastest_median(primary)
+    if found:
+        fastest, name = found
         text += (f": {bounds.min() / fastest:,.0f}-{bounds.max() / fastest:,.0f}x the fastest median at 0 % "
                  f"({display(name)}, {fastest:,.0f} trials). A step-capped run's bound is low where its trials were "
                  "long: it balanced for a while in every trial without reaching the criterion")
@@ -318,7 +318,7 @@ def write_report(scale: str, out: Path, tuning, primary, variants, deep) -> str:
         "",
         CENSORED,
         "",
-        censoring_summary([*primary, *variants], primary_c),
+        censoring_summary(primary, variants),
         "",
         *figures,
         "## The paper's claims, per reading, model and temperature",

@@ -128,7 +128,7 @@ def cartpole_section(records: list[dict[str, Any]]) -> tuple[list[str], list[lis
         f"state every step), both noise models, {cartpole_report.runs_per_cell(*primary_conditions)} seeds per cell, random start "
         f"states, caps {caps['max_trials']:,} trials or {caps['max_steps']:,} steps; {len(variants):,} variant runs "
         "(alternative readings on model 1, the zero start, the temperature). "
-        + cartpole_report.CENSORED + " " + cartpole_report.censoring_summary([*primary, *variants], primary_conditions)
+        + cartpole_report.CENSORED + " " + cartpole_report.censoring_summary(primary, variants)
         + " Per-level tables, the exploration rule, every variant and the SB3 baselines "
         "(an earlier protocol): [cartpole/report.md](cartpole/report.md).",
         "",

@@ -23,7 +23,7 @@ def test_the_fastest_median_ignores_a_censored_median():
     runs = [record("ahc", s, 5, "max_total_steps") for s in range(3)]  # censored median: a bound only
     runs += [record("qlearning", s, t, "criterion") for s, t in enumerate((3, 4, 9))]
     runs += [record("ctrace", 0, 2, "criterion", level=0.04)]  # not at zero noise
-    assert cartpole.fastest_median(runs) == 4
+    assert cartpole.fastest_median(runs) == (4, "qlearning")
 
 
 def test_only_short_step_capped_runs_are_continued_and_the_continuation_replaces_them():
