@@ -23,7 +23,6 @@ current one::
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -33,7 +32,7 @@ import numpy as np
 
 from benchmarks.experiment_cli import SweepOptions, experiment_main
 from benchmarks.markdown import markdown_table
-from sb3_traces.sweep import make_grid, run_id
+from sb3_traces.sweep import ResultsFile, make_grid, run_id
 
 GAIT_MICKEYS = 7_412  # the hand-crafted gait, per 100 steps (benchmarks/results/hexapod)
 TASKS = {
@@ -234,7 +233,7 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
     out.mkdir(parents=True, exist_ok=True)
     records = options.run(run_cell, keys(SCALES[scale]), out / "results.jsonl", "default-exploration runs")
     first = out / FIRST_RULE_RESULTS
-    first_rule = [json.loads(line) for line in first.read_text().splitlines() if line.strip()] if first.exists() else []
+    first_rule = ResultsFile(first).read() if first.exists() else []
     write_report(records, scale, out, first_rule)
     return records
 
