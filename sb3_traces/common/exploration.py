@@ -22,8 +22,8 @@ both are applied to every Q-table learner alike:
   untried action looks as good as anything seen and gets tried. When ``G`` grows, the entries
   still holding the old ``U`` are raised to the new one (:func:`raise_bound`). On a task with
   rewards <= 0 (the cart-pole's -1 at failure, a cost per step) ``U = 0``, as optimistic as ever;
-  on the hexapod it settles near 1,000 at gamma 0.9. ``U`` never exceeds the bound on any
-  discounted return of the rewards seen, ``max(0, r_max) / (1 - gamma)`` (about 2,000 on the
+  on the hexapod it reaches about 500-800 in 20,000 steps at gamma 0.9, by learner. ``U`` never
+  exceeds the bound on any discounted return of the rewards seen, ``max(0, r_max) / (1 - gamma)`` (about 2,000 on the
   hexapod, set by single steps of ~200 mickeys): that bound, our first rule, was some three times
   what a walking policy is worth there, and the one-step learners spent their 20,000 steps
   unlearning it. With a single action (a prediction problem) there is nothing to explore:
