@@ -1,21 +1,33 @@
 """The sweep behind the Q-table learners' default exploration: ``relative_temperature`` and gamma.
 
 Every learner starts from its class defaults (``temperature="auto"``, ``q_init="optimistic"``) with
-``relative_temperature`` and ``gamma`` set by the grid, learns the 162-box cart-pole
-(``NoisyCartPoleBoxes-v0``, no noise) for 200,000 steps or the hexapod (``Hexapod-v0``) for
-20,000, and its greedy policy is scored: steps balanced from the zero start (a success at 1,000 or
-more) and forward mickeys per 100 steps over 2,000 steps from a fixed start (seed 10,000), as a
-fraction of the hand-crafted gait's 7,412 (a success at 0.8 or more).
+``relative_temperature`` and ``gamma`` set by the grid, learns each shipped task with a bar for its
+recommended run (the 162-box cart-pole ``NoisyCartPoleBoxes-v0``, no noise, 200,000 steps; the
+non-Markov problem ``NonMarkov-v0``, 20,000; the hexapod ``Hexapod-v0``, 20,000), and its greedy
+policy is scored as ``benchmarks.defaults`` scores the defaults (one function): steps balanced (a
+success at 1,000 or more), the greedy policy's exact payoff (a success at the optimum, 1.0), or
+greedy forward mickeys as a fraction of the hand-crafted gait's from the same start (a success at
+0.8 or more). The hexapod runs also record the reward per step during learning.
 
-The rule (applied to every learner alike): each learner's default ``relative_temperature`` is the
-grid value with the most successes over the shipped tasks it suits, each at the discount the task
-declares (the cart-pole 0.99, the hexapod 0.9), ties to the larger value (more exploration).
-P-Trace suits episodic tasks only (it drops a truncated episode's returns), so the cart-pole
-alone. The table of every cell is the report; ``docs/algorithms.md`` discusses it.
+Two rules, applied to every learner alike:
 
-Writes ``results.jsonl`` and ``report.md``; ``results_first_start_rule.jsonl`` holds the hexapod
-runs made under the first optimistic start (``FIRST_RULE``), which the report shows beside the
-current one::
+- a continuing task (the hexapod: the learner walks while it learns) declares its own level: the
+  largest ratio at which every learner's on-line reward per step stays within 5 % of its best over
+  the grid (:func:`declared_level`; the env's ``metadata["relative_temperature"]``);
+- each learner's own default ``relative_temperature`` is, over the tasks it suits that declare no
+  level (each at the discount it declares), the grid value whose worst task does best, then the
+  one with the most successes, then the larger (more exploration) (:func:`pick`). P-Trace suits episodic tasks only (it
+  drops a truncated episode's returns).
+
+The tuning seeds (100-119) are disjoint from the seeds the defaults are reported on (0-9), and the
+grid is wide enough that no choice sits on its edge (the report checks both). The table of every
+cell is the report; ``docs/algorithms.md`` discusses it.
+
+Writes ``results.jsonl`` and ``report.md``. Two files hold the earlier, smaller sweep (seeds 0-4,
+the hexapod scored from one fixed start against a constant gait figure, 6 ratios, two tasks), kept
+for the start's sensitivity: ``results_five_seed_sweep.jsonl`` (the current start) and
+``results_first_start_rule.jsonl`` (the hexapod runs under the first optimistic start,
+``FIRST_RULE``, made by the version that had it)::
 
     python -m benchmarks.default_exploration --scale quick
     python -m benchmarks.default_exploration --scale paper
@@ -27,71 +39,58 @@ import sys
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 
+from benchmarks.defaults import score as greedy_score
 from benchmarks.experiment_cli import SweepOptions, experiment_main
 from benchmarks.markdown import markdown_table
 from sb3_traces.sweep import ResultsFile, make_grid, run_id
 
-GAIT_MICKEYS = 7_412  # the hand-crafted gait, per 100 steps (benchmarks/results/hexapod)
 TASKS = {
     "NoisyCartPoleBoxes-v0": {"steps": 200_000, "success": 1_000, "discount": 0.99},
-    "Hexapod-v0": {"steps": 20_000, "success": 0.8, "discount": 0.9},
+    "NonMarkov-v0": {"steps": 20_000, "success": 1.0, "discount": 0.99},
+    "Hexapod-v0": {"steps": 20_000, "success": 0.8, "discount": 0.9, "continuing": True},
 }
 #: learner -> the tasks it suits, and any setting it needs beyond the grid
 LEARNERS: dict[str, dict[str, Any]] = {
     "ctrace": {"tasks": tuple(TASKS)},
     "qtrace": {"tasks": tuple(TASKS)},
-    "ptrace": {"tasks": ("NoisyCartPoleBoxes-v0",)},
+    "ptrace": {"tasks": ("NoisyCartPoleBoxes-v0", "NonMarkov-v0")},
     "qlearning": {"tasks": tuple(TASKS)},
     "sarsa_lambda": {"tasks": tuple(TASKS), "hyper": {"learning_rate": 0.1}},
     "q_lambda": {"tasks": tuple(TASKS), "hyper": {"learning_rate": 0.1}},
 }
-RATIOS = (0.01, 0.02, 0.03, 0.05, 0.1, 0.2)
+RATIOS = (0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0)
+#: a continuing task's declared level: the largest ratio at which every learner's on-line reward per
+#: step is at least this share of its best over the grid
+ONLINE_SHARE = 0.95
+#: disjoint from the seeds the defaults are reported on (``benchmarks.defaults``: 0-9)
+TUNING_SEEDS = range(100, 120)
 Q_INIT_VARIANTS = (310.0, 620.0)
 #: the first optimistic start, replaced because it held ~3 times a walking policy's value on the
 #: hexapod; its hexapod runs (made by the version that had it) are kept as the start's sensitivity
 FIRST_RULE = "every untried entry at max(0, r_max) / (1 - gamma), r_max the largest single reward: about 2,000"
 FIRST_RULE_RESULTS = "results_first_start_rule.jsonl"
+#: the earlier sweep under the current start (seeds 0-4, 6 ratios, the hexapod scored from one fixed
+#: start against a constant 7,412): the first rule's runs are compared with it, protocol for protocol
+FIVE_SEED_RESULTS = "results_five_seed_sweep.jsonl"
+EARLIER_PROTOCOL = ("the earlier sweep's protocol: seeds 0-4, the greedy walk scored from one fixed start "
+                    "against a constant 7,412")
 #: each scale is a list of blocks; "declared" = each task at the discount it declares. The paper
 #: scale: every learner at the declared discounts (the rule's data), and the two learners the
 #: paper compares on the hexapod at three discounts (the sensitivity behind the declared ones)
 SCALES = {
-    "quick": [{"ratios": (0.05, 0.1), "gammas": "declared", "seeds": range(1), "learners": ("ctrace", "qlearning"),
+    "quick": [{"ratios": (0.05, 0.1), "gammas": "declared", "seeds": TUNING_SEEDS[:1], "learners": ("ctrace", "qlearning"),
                "steps_fraction": 0.1}],
-    "paper": [{"ratios": RATIOS, "gammas": "declared", "seeds": range(5), "learners": tuple(LEARNERS),
+    "paper": [{"ratios": RATIOS, "gammas": "declared", "seeds": TUNING_SEEDS, "learners": tuple(LEARNERS),
                "steps_fraction": 1.0},
-              {"ratios": (0.05, 0.1, 0.2), "gammas": (0.9, 0.95, 0.99), "seeds": range(5),
+              {"ratios": (0.05, 0.1, 0.2), "gammas": (0.9, 0.95, 0.99), "seeds": TUNING_SEEDS[:10],
                "learners": ("ctrace", "qlearning"), "steps_fraction": 1.0},
               # the start's sensitivity on the hexapod: fixed starts at 0.5 and 1 times the gait's
               # discounted reward (62 / (1 - 0.9)), at each learner's default ratio
-              {"ratios": "default", "gammas": "declared", "seeds": range(5), "learners": ("ctrace", "qlearning"),
+              {"ratios": "default", "gammas": "declared", "seeds": TUNING_SEEDS, "learners": ("ctrace", "qlearning"),
                "tasks": ("Hexapod-v0",), "q_inits": Q_INIT_VARIANTS, "steps_fraction": 1.0}],
 }
-
-
-def cartpole_greedy_steps(model: Any) -> int:
-    env = gym.make("NoisyCartPoleBoxes-v0")
-    observation, _ = env.reset(seed=1_000)
-    steps = 0
-    while True:
-        observation, _, terminated, truncated, _ = env.step(int(model.predict(observation, deterministic=True)[0]))
-        steps += 1
-        if terminated or truncated:
-            return steps
-
-
-def hexapod_greedy_fraction(model: Any, steps: int = 2_000) -> float:
-    env = gym.make("Hexapod-v0")
-    observation, _ = env.reset(seed=10_000)
-    forward = 0
-    for _ in range(steps):
-        observation, _, terminated, truncated, info = env.step(int(model.predict(observation, deterministic=True)[0]))
-        forward += info["forward_mickeys"]
-        if terminated or truncated:
-            observation, _ = env.reset()
-    return 100.0 * forward / steps / GAIT_MICKEYS
 
 
 def run_cell(key: dict[str, Any]) -> dict[str, Any]:
@@ -102,8 +101,10 @@ def run_cell(key: dict[str, Any]) -> dict[str, Any]:
     model = ALGOS[key["algorithm"]](key["domain"], seed=key["seed"], gamma=s["gamma"],
                                     relative_temperature=s["relative_temperature"], **s["hyper"])
     model.learn(s["steps"])
-    score = cartpole_greedy_steps(model) if key["domain"] == "NoisyCartPoleBoxes-v0" else hexapod_greedy_fraction(model)
-    return {"score": float(score), "final_temperature": float(model.policy.temperature)}
+    rewards, lengths = (model.get_env().env_method(method)[0] for method in ("get_episode_rewards", "get_episode_lengths"))
+    return {"score": greedy_score(key["domain"], model, key["seed"]), "final_temperature": float(model.policy.temperature),
+            "optimistic_start": float(model.initial_value) if model.q_init == "optimistic" else None,
+            "online_reward_per_step": float(sum(rewards) / sum(lengths)) if lengths else None}
 
 
 def keys(blocks: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -115,10 +116,14 @@ def keys(blocks: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return list(grid.values())
 
 
-def default_ratio(name: str) -> float:
+def default_ratio(name: str, task: str) -> float:
+    """The ratio ``name`` takes on ``task`` with nothing passed: the task's declared one, else its own."""
+    import gymnasium as gym
+
+    from sb3_traces.common.task_declarations import declared_relative_temperature
     from sb3_traces.registry import ALGOS
 
-    return ALGOS[name].default_relative_temperature
+    return declared_relative_temperature(gym.make(task), ALGOS[name].default_relative_temperature)
 
 
 def block_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
@@ -126,8 +131,8 @@ def block_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
     for name in config["learners"]:
         base = LEARNERS[name].get("hyper", {})
         hypers = [{**base, "q_init": q} for q in config["q_inits"]] if "q_inits" in config else [base]
-        ratios = (default_ratio(name),) if config["ratios"] == "default" else config["ratios"]
         for task in config.get("tasks", LEARNERS[name]["tasks"]):
+            ratios = (default_ratio(name, task),) if config["ratios"] == "default" else config["ratios"]
             gammas = (TASKS[task]["discount"],) if config["gammas"] == "declared" else config["gammas"]
             cells = [{"relative_temperature": r, "gamma": g, "hyper": hyper,
                       "steps": int(TASKS[task]["steps"] * config["steps_fraction"])}
@@ -151,17 +156,103 @@ def successes(records: list[dict[str, Any]], name: str, task: str, ratio: float,
     return sum(score >= TASKS[task]["success"] for score in cell), len(cell)
 
 
-def chosen_ratios(records: list[dict[str, Any]]) -> dict[str, tuple[float, int]]:
-    """The rule: per learner, the ratio with the most successes over its tasks at their declared
-    discounts (ties: the larger ratio)."""
+def rule_tasks(name: str) -> list[str]:
+    """The tasks the learner's own default is chosen on: those it suits that declare no level
+    (a continuing task declares its own, :func:`declared_level`)."""
+    return [t for t in LEARNERS[name]["tasks"] if not TASKS[t].get("continuing")]
+
+
+def pick(per_task: np.ndarray, ratios: list[float]) -> int:
+    """The rule's pick from ``per_task[task, ratio]`` success rates: the ratio whose worst task does
+    best (a default should give no task up), then the most successes over the tasks, then the
+    larger ratio (more exploration)."""
+    return max(range(len(ratios)), key=lambda i: (per_task[:, i].min(), per_task[:, i].sum(), ratios[i]))
+
+
+def chosen_ratios(records: list[dict[str, Any]], over=rule_tasks) -> dict[str, tuple[float, int]]:
+    """The rule (:func:`pick`) per learner over the tasks ``over(name)`` (:func:`rule_tasks`) at
+    their declared discounts: ``{name: (ratio, successes there summed over the tasks)}``."""
     chosen = {}
     ratios = sorted({r["key"]["settings"]["relative_temperature"] for r in records})
     for name in dict.fromkeys(r["key"]["algorithm"] for r in records):
-        tasks = [t for t in LEARNERS[name]["tasks"] if any(r["key"]["domain"] == t for r in records)]
-        totals = {ratio: sum(successes(records, name, t, ratio, TASKS[t]["discount"])[0] for t in tasks) for ratio in ratios}
-        best = max(ratios, key=lambda ratio: (totals[ratio], ratio))
-        chosen[name] = (best, totals[best])
+        tasks = [t for t in over(name) if any(r["key"]["domain"] == t for r in records)]
+        cells = [[successes(records, name, t, ratio, TASKS[t]["discount"]) for ratio in ratios] for t in tasks]
+        rates = np.array([[k / n if n else 0.0 for k, n in row] for row in cells])
+        best = pick(rates, ratios)
+        chosen[name] = (ratios[best], sum(row[best][0] for row in cells))
     return chosen
+
+
+def choice_shares(records: list[dict[str, Any]], resamples: int = 1_000, seed: int = 0) -> dict[str, dict[float, float]]:
+    """How stable the rule's choice is: per learner, the share of bootstrap resamples of the tuning
+    seeds in which the rule (:func:`pick` over :func:`rule_tasks`) picks each ratio. A resample
+    draws seeds with replacement, the same seeds for every ratio and task (a seed's runs share its
+    draws)."""
+    rng = np.random.default_rng(seed)
+    ratios = sorted({r["key"]["settings"]["relative_temperature"] for r in records})
+    shares = {}
+    for name in dict.fromkeys(r["key"]["algorithm"] for r in records):
+        success = {}  # (task, ratio, seed) -> reached the bar, at the declared discounts
+        for r in records:
+            k, s = r["key"], r["key"]["settings"]
+            if (k["algorithm"] == name and k["domain"] in rule_tasks(name) and s["gamma"] == TASKS[k["domain"]]["discount"]
+                    and s["hyper"] == LEARNERS[name].get("hyper", {})):
+                success[k["domain"], s["relative_temperature"], k["seed"]] = r["result"]["score"] >= TASKS[k["domain"]]["success"]
+        tasks = sorted({t for t, _, _ in success})
+        seeds = sorted({seed for _, _, seed in success})
+        table = np.array([[[success.get((t, ratio, seed), False) for ratio in ratios] for t in tasks] for seed in seeds])
+        counts = np.zeros(len(ratios))
+        for _ in range(resamples):
+            counts[pick(table[rng.integers(0, len(seeds), len(seeds))].sum(axis=0), ratios)] += 1
+        shares[name] = {ratio: float(c / resamples) for ratio, c in zip(ratios, counts)}
+    return shares
+
+
+def most_successes(records: list[dict[str, Any]]) -> dict[str, tuple[float, int]]:
+    """For comparison with the rule: per learner, the ratio with the most successes summed over
+    :func:`rule_tasks` (ties: the larger), a rule that may give a task up."""
+    ratios = sorted({r["key"]["settings"]["relative_temperature"] for r in records})
+    result = {}
+    for name in dict.fromkeys(r["key"]["algorithm"] for r in records):
+        totals = {ratio: sum(successes(records, name, t, ratio, TASKS[t]["discount"])[0] for t in rule_tasks(name))
+                  for ratio in ratios}
+        best = max(ratios, key=lambda ratio: (totals[ratio], ratio))
+        result[name] = (best, totals[best])
+    return result
+
+
+def online_shares(records: list[dict[str, Any]], task: str) -> dict[str, dict[float, float]]:
+    """Per learner and ratio, the mean on-line reward per step over the runs (the task's declared
+    discount, the learner's own settings) as a share of the learner's best over the ratios."""
+    gamma = TASKS[task]["discount"]
+    means: dict[str, dict[float, float]] = {}
+    for name in dict.fromkeys(r["key"]["algorithm"] for r in records):
+        cells: dict[float, list[float]] = {}
+        for r in records:
+            k, s = r["key"], r["key"]["settings"]
+            if (k["algorithm"] == name and k["domain"] == task and s["gamma"] == gamma
+                    and s["hyper"] == LEARNERS[name].get("hyper", {})):
+                cells.setdefault(s["relative_temperature"], []).append(r["result"]["online_reward_per_step"])
+        if cells:
+            means[name] = {ratio: float(np.mean(v)) for ratio, v in sorted(cells.items())}
+    return {name: {ratio: m / max(by.values()) for ratio, m in by.items()} for name, by in means.items()}
+
+
+def declared_level(records: list[dict[str, Any]], task: str) -> float:
+    """A continuing task's level (the learner performs while it learns): the largest ratio at which
+    every learner's on-line reward per step is at least :data:`ONLINE_SHARE` of its best."""
+    shares = online_shares(records, task)
+    ratios = sorted(set.intersection(*(set(by) for by in shares.values())))
+    kept = [r for r in ratios if all(by[r] >= ONLINE_SHARE for by in shares.values())]
+    if not kept:
+        raise ValueError(f"{task}: no ratio keeps every learner at {ONLINE_SHARE:.0%} of its best on-line reward")
+    return max(kept)
+
+
+def on_the_edge(chosen: dict[str, tuple[float, int]], ratios: list[float]) -> list[str]:
+    """The learners whose choice is the grid's smallest or largest ratio (the grid then does not
+    show that the choice is a maximum)."""
+    return [name for name, (ratio, _) in chosen.items() if ratio in (min(ratios), max(ratios))]
 
 
 def success_rows(records: list[dict[str, Any]], ratios: list[float]) -> list[list[str]]:
@@ -178,48 +269,103 @@ def success_rows(records: list[dict[str, Any]], ratios: list[float]) -> list[lis
     return rows
 
 
-def write_report(records: list[dict[str, Any]], scale: str, out: Path,
-                 first_rule: list[dict[str, Any]] | None = None) -> str:
-    """The report; ``first_rule``: the hexapod runs made under the first optimistic start
-    (``FIRST_RULE``), kept as the start's sensitivity."""
-    ratios = sorted({r["key"]["settings"]["relative_temperature"] for r in records})
-    rows = success_rows(records, ratios)
-    first_rule = first_rule or []
-    chosen = chosen_ratios(records)
-    start_rows = []
+def start_rows(records: list[dict[str, Any]], five_seed: list[dict[str, Any]],
+               first_rule: list[dict[str, Any]]) -> list[list[str]]:
+    """The start's sensitivity on the hexapod, per learner the paper compares there: the optimistic
+    start against fixed ones (this sweep, the ratio the learner takes there), and against the first rule
+    (the earlier sweep's protocol, at the ratio that sweep chose)."""
     task = "Hexapod-v0"
     gamma = TASKS[task]["discount"]
+    earlier = chosen_ratios(five_seed) if five_seed else {}
+    rows = []
     for name in ("ctrace", "qlearning"):
-        ratio = default_ratio(name)
-        starts = [("'optimistic' (the default)", None, records), ("the first rule", None, first_rule),
-                  *[(f"{q:g}", {**LEARNERS[name].get("hyper", {}), "q_init": q}, records) for q in Q_INIT_VARIANTS]]
-        for label, hyper, source in starts:
+        base = LEARNERS[name].get("hyper", {})
+        ratio = default_ratio(name, task)
+        starts = [("'optimistic' (the default)", None, records, ratio),
+                  *[(f"{q:g}", {**base, "q_init": q}, records, ratio) for q in Q_INIT_VARIANTS]]
+        if name in earlier:
+            starts += [("'optimistic', earlier protocol", None, five_seed, earlier[name][0]),
+                       ("the first rule, earlier protocol", None, first_rule, earlier[name][0])]
+        for label, hyper, source, ratio in starts:
             cell = scores(source, name, task, ratio, gamma, hyper)
             if cell:
                 k, n = successes(source, name, task, ratio, gamma, hyper)
-                start_rows.append([name, label, f"{k}/{n}", " / ".join(f"{x:.2f}" for x in cell)])
+                rows.append([name, label, f"{ratio:g}", f"{k}/{n}",
+                             f"{np.median(cell):.2f} [{min(cell):.2f}-{max(cell):.2f}]"])
+    return rows
+
+
+def write_report(records: list[dict[str, Any]], scale: str, out: Path,
+                 five_seed: list[dict[str, Any]] | None = None,
+                 first_rule: list[dict[str, Any]] | None = None) -> str:
+    """The report; ``five_seed`` and ``first_rule``: the earlier sweep's runs under the current and
+    the first optimistic start (``FIRST_RULE``), kept as the start's sensitivity."""
+    ratios = sorted({r["key"]["settings"]["relative_temperature"] for r in records})
+    seeds = sorted({r["key"]["seed"] for r in records})
+    rows = success_rows(records, ratios)
+    chosen = chosen_ratios(records)
+    shares = choice_shares(records)
+    edge = on_the_edge(chosen, ratios)
+    sensitivity = start_rows(records, five_seed or [], first_rule or [])
+    continuing = [t for t in TASKS if TASKS[t].get("continuing") and any(r["key"]["domain"] == t for r in records)]
+    level_lines = []
+    for task in continuing:
+        level = declared_level(records, task)
+        shares_online = online_shares(records, task)
+        on_line = [[name, *[f"{by[r]:.0%}" if r in by else "-" for r in ratios]] for name, by in shares_online.items()]
+        at_level = [[name, "{}/{}".format(*successes(records, name, task, level, TASKS[task]["discount"]))]
+                    for name in shares_online]
+        level_lines += [
+            f"## The level `{task}` declares", "",
+            "A continuing task: the learner walks while it learns. Each learner's mean on-line reward per step over "
+            "its 20,000 steps at each ratio, as a share of its best over the grid (the declared discount):", "",
+            markdown_table(["learner", *[f"ratio {r:g}" for r in ratios]], on_line), "",
+            f"The rule: the largest ratio at which every learner keeps at least {ONLINE_SHARE:.0%} of its best: "
+            f"**{level:g}**{' (on the edge of the grid)' if level == max(ratios) else ''}. There, greedy runs at the bar:", "",
+            markdown_table(["learner", "runs >= 0.8"], at_level), ""]
+    both = chosen_ratios(records, over=lambda name: LEARNERS[name]["tasks"])
+    summed = most_successes(records)
     lines = [
         f"# The default exploration: relative temperature and discount ({scale} scale)",
         "",
         "Runs that reach the bar: the cart-pole's greedy policy balancing >= 1,000 steps after 200,000 steps; the "
-        "hexapod's greedy policy walking >= 0.8 of the hand-crafted gait after 20,000 steps. `q_init='optimistic'`, "
-        "`temperature='auto'`; SARSA(lambda) and Q(lambda) at learning rate 0.1 (their default).",
+        "non-Markov problem's greedy policy optimal (payoff 1.0) after 20,000 steps; the hexapod's greedy policy "
+        "walking >= 0.8 of the hand-crafted gait (the same start, the same 2,000 steps) after 20,000 steps; scored "
+        "as `benchmarks.defaults` scores the defaults. `q_init='optimistic'`, "
+        "`temperature='auto'`; SARSA(lambda) and Q(lambda) at learning rate 0.1 (their default). "
+        f"Tuning seeds {seeds[0]}-{seeds[-1]} (disjoint from the seeds the defaults are reported on, 0-9); "
+        "the discount cells off the declared one have the first 10 of them.",
         "",
         markdown_table(["learner", "task", "gamma", *[f"ratio {r:g}" for r in ratios]], rows),
         "",
-        "The rule's choice (most successes at the tasks' declared discounts, ties to the larger ratio):",
+        "Each learner's own default (what it takes where the env declares no level), over the tasks it suits that "
+        "declare none (the cart-pole, the non-Markov problem) at their declared discounts: the ratio whose worst task "
+        "does best, then the most successes, then the larger ratio; how often the rule makes each choice over 1,000 "
+        "bootstrap resamples of the tuning seeds; and, for comparison, the most successes summed over the same tasks, "
+        "and the same rule over every task (no declared level):",
         "",
-        markdown_table(["learner", "default relative_temperature", "successes"],
-                       [[n, f"{ratio:g}", total] for n, (ratio, total) in chosen.items()]),
+        markdown_table(["learner", "default relative_temperature", "successes", "the rule's choice in resamples",
+                        "most successes summed", "over every task"],
+                       [[n, f"{ratio:g}", total,
+                         ", ".join(f"{r:g}: {share:.0%}" for r, share in shares[n].items() if share >= 0.005),
+                         f"{summed[n][0]:g} ({summed[n][1]})", f"{both[n][0]:g} ({both[n][1]})"]
+                        for n, (ratio, total) in chosen.items()]),
         "",
+        ("No choice is on the grid's edge." if not edge else
+         f"**On the grid's edge** (widen the grid): {', '.join(edge)}."),
+        "",
+        *level_lines,
         *(["## The start's sensitivity on the hexapod", "",
-            "At each learner's default ratio and the declared discount: the optimistic start (the largest "
-            "discounted run of rewards seen, about 700-800 here after 20,000 steps) against the first rule "
-            f"({FIRST_RULE}) and fixed starts at 0.5 and 1 times the gait's discounted reward "
-            "(62 / (1 - 0.9) = 620). Greedy / gait per seed.", "",
-            markdown_table(["learner", "q_init", "runs >= 0.8", "scores"], start_rows), ""] if start_rows else []),
-        *([f"Every hexapod cell under the first rule ({FIRST_RULE}):", "",
-           markdown_table(["learner", "task", "gamma", *[f"ratio {r:g}" for r in ratios]], success_rows(first_rule, ratios)),
+           "The optimistic start (the largest discounted run of rewards seen, about 700-800 here after 20,000 steps) "
+           "against fixed starts at 0.5 and 1 times the gait's discounted reward (62 / (1 - 0.9) = 620), at the "
+           f"ratio the learner takes on the hexapod (the declared level); and against the first rule ({FIRST_RULE}) under {EARLIER_PROTOCOL}, at the "
+           "ratio that sweep chose. Greedy / gait: median [range] over the runs.", "",
+           markdown_table(["learner", "q_init", "ratio", "runs >= 0.8", "greedy / gait"], sensitivity), ""]
+          if sensitivity else []),
+        *([f"Every hexapod cell under the first rule, {EARLIER_PROTOCOL}:", "",
+           markdown_table(["learner", "task", "gamma", *[f"ratio {r:g}" for r in sorted({
+               r["key"]["settings"]["relative_temperature"] for r in first_rule})]],
+               success_rows(first_rule, sorted({r["key"]["settings"]["relative_temperature"] for r in first_rule}))),
            ""] if first_rule else []),
         f"Command: `python -m benchmarks.default_exploration --scale {scale}`; raw results: `results.jsonl`.",
         "",
@@ -232,9 +378,8 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path,
 def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
     out.mkdir(parents=True, exist_ok=True)
     records = options.run(run_cell, keys(SCALES[scale]), out / "results.jsonl", "default-exploration runs")
-    first = out / FIRST_RULE_RESULTS
-    first_rule = ResultsFile(first).read() if first.exists() else []
-    write_report(records, scale, out, first_rule)
+    earlier = [ResultsFile(out / name).read() if (out / name).exists() else [] for name in (FIVE_SEED_RESULTS, FIRST_RULE_RESULTS)]
+    write_report(records, scale, out, *earlier)
     return records
 
 

@@ -30,7 +30,7 @@ from stable_baselines3.common.vec_env.patch_gym import _patch_env
 
 from sb3_traces.common.action_selection import EXPLORATION_MODES, q_table_act
 from sb3_traces.common import exploration as scale_free
-from sb3_traces.common.discount import declared_discount
+from sb3_traces.common.task_declarations import declared_discount, declared_relative_temperature
 from sb3_traces.common.docstrings import (
     complete_parameters, constructor_parameters, documented_parameters, parameter_texts,
 )
@@ -83,7 +83,7 @@ class TabularAlgorithm(BaseAlgorithm):
     :param policy: the policy class or alias; the tabular Q-table by default
     :param learning_rate: beta in (0, 1], a float or a schedule of the remaining progress
     :param gamma: discount factor in [0, 1); None (default): the one the env declares for its task
-        (``metadata["discount"]``: 0.9 on the hexapod), else 0.99 (``sb3_traces/common/discount.py``)
+        (``metadata["discount"]``: 0.9 on the hexapod), else 0.99 (``sb3_traces/common/task_declarations.py``)
     :param temperature: Boltzmann temperature: ``"auto"`` (default: ``relative_temperature`` times
         the table's mean action gap, so it follows the reward's scale; see
         ``sb3_traces/common/exploration.py``), or T > 0 in reward units (a float or a schedule; the
@@ -93,7 +93,8 @@ class TabularAlgorithm(BaseAlgorithm):
     :param q_init: initial value of the table: ``"optimistic"`` (default: every entry never updated
         holds the largest discounted run of rewards seen so far, at least 0), or a number
     :param relative_temperature: with ``temperature="auto"``, T as a fraction of the mean action gap
-        (None: the algorithm's own default, ``default_relative_temperature``)
+        (None: the one the env declares for its task, ``metadata["relative_temperature"]``: 0.2 on
+        the hexapod, else the algorithm's own ``default_relative_temperature``)
     :param log_interval: default number of episodes between two log dumps (``learn`` can override)
     :param policy_kwargs: extra keyword arguments of the policy
     :param stats_window_size: episodes averaged for ``rollout/ep_rew_mean`` and ``ep_len_mean``
@@ -114,8 +115,8 @@ class TabularAlgorithm(BaseAlgorithm):
     act_function: ClassVar[Callable] = q_table_act
     #: whether the learner state is a P-Trace trace set (``common/traces.py``)
     uses_traces: ClassVar[bool] = True
-    #: ``relative_temperature`` when none is given (``sb3_traces/common/exploration.py``: chosen per
-    #: algorithm by one rule over the shipped tasks)
+    #: ``relative_temperature`` when none is given and the env declares none
+    #: (``sb3_traces/common/exploration.py``: chosen per algorithm by one rule, docs/algorithms.md)
     default_relative_temperature: ClassVar[float] = scale_free.RELATIVE_TEMPERATURE
     #: parameters of this base class that a subclass accepts (through ``**kwargs``) but does not use;
     #: its docstring leaves them out
@@ -162,9 +163,6 @@ class TabularAlgorithm(BaseAlgorithm):
         scale_free.check_temperature_setting(temperature, name)
         check_epsilon(epsilon, name)
         q_init = scale_free.resolve_q_init(q_init, name)
-        if relative_temperature is None:
-            relative_temperature = self.default_relative_temperature
-        check_relative_temperature(relative_temperature, name)
         if env is not None and not isinstance(env, str) and hasattr(env, "action_space"):
             check_action_space(env.action_space, name)
         super().__init__(
@@ -185,6 +183,9 @@ class TabularAlgorithm(BaseAlgorithm):
         self.exploration = exploration
         self.epsilon = epsilon
         self.q_init = q_init
+        if relative_temperature is None:
+            relative_temperature = declared_relative_temperature(self.env, self.default_relative_temperature)
+        check_relative_temperature(relative_temperature, name)
         self.relative_temperature = float(relative_temperature)
         self._best_run = 0.0  # the largest discounted run of rewards seen (saved with the model): the optimistic start
         self.log_interval = int(log_interval)

@@ -182,8 +182,9 @@ class HexapodSerialEnv(gym.Env):
     :param mini_ssc_range_us: a Mini SSC board's pulse offset at positions 0 and 254
     """
 
-    #: ``discount``: the simulator's (``gamma=None`` takes it, ``sb3_traces/common/discount.py``)
-    metadata = {"render_modes": [], "discount": 0.9}
+    #: ``discount`` and ``relative_temperature``: the simulator's (``gamma=None`` and
+    #: ``relative_temperature=None`` take them, ``sb3_traces/common/task_declarations.py``)
+    metadata = {"render_modes": [], "discount": 0.9, "relative_temperature": 0.1}
 
     def __init__(
         self,

@@ -36,7 +36,7 @@ class QLambda(TabularAlgorithm):
 
     step_function: ClassVar = q_lambda_step
     uses_traces: ClassVar[bool] = False
-    default_relative_temperature: ClassVar[float] = 0.2  # docs/algorithms.md, "Defaults"
+    default_relative_temperature: ClassVar[float] = 0.1  # docs/algorithms.md, "Defaults"
 
     def __init__(
         self,

@@ -18,5 +18,5 @@ class QLearning(TabularAlgorithm):
     """
 
     step_function: ClassVar = q_learning_step
-    default_relative_temperature: ClassVar[float] = 0.05  # docs/algorithms.md, "Defaults"
+    default_relative_temperature: ClassVar[float] = 0.01  # docs/algorithms.md, "Defaults"
     uses_traces: ClassVar[bool] = False

@@ -20,4 +20,4 @@ class QTrace(TabularAlgorithm):
     """
 
     step_function: ClassVar = q_trace_step
-    default_relative_temperature: ClassVar[float] = 0.1  # docs/algorithms.md, "Defaults"
+    default_relative_temperature: ClassVar[float] = 0.03  # docs/algorithms.md, "Defaults"

@@ -50,7 +50,7 @@ class SarsaLambda(TabularAlgorithm):
 
     step_function: ClassVar = sarsa_lambda_step
     uses_traces: ClassVar[bool] = False
-    default_relative_temperature: ClassVar[float] = 0.2  # docs/algorithms.md, "Defaults"
+    default_relative_temperature: ClassVar[float] = 0.05  # docs/algorithms.md, "Defaults"
 
     def __init__(
         self,

@@ -1,4 +1,4 @@
-"""docs/algorithms.md's table of the default-exploration rule is what the committed runs give."""
+"""docs/algorithms.md's tables of the default-exploration rules are what the committed runs give."""
 
 from __future__ import annotations
 
@@ -8,14 +8,14 @@ from pathlib import Path
 
 import pytest
 
-from benchmarks.default_exploration import RATIOS, TASKS, chosen_ratios, successes
+from benchmarks.default_exploration import LEARNERS, RATIOS, TASKS, chosen_ratios, online_shares, rule_tasks, successes
 
 REPO = Path(__file__).resolve().parents[2]
 NAMES = {"C-Trace": "ctrace", "Q-Trace": "qtrace", "P-Trace": "ptrace", "1-step QL": "qlearning",
          "SARSA(lambda)": "sarsa_lambda", "Q(lambda)": "q_lambda"}
-TASK_NAMES = {"cart-pole": "NoisyCartPoleBoxes-v0", "hexapod": "Hexapod-v0"}
-ROW = re.compile(r"^\| (?P<learner>[^|]+) \| (?P<task>cart-pole|hexapod) \| (?P<gamma>[\d.]+) \(declared\) \| "
-                 r"(?P<cells>(?:\d+/\d+ \| ){6})(?P<default>[^|]*)\|$", re.M)
+TASK_NAMES = {"cart-pole": "NoisyCartPoleBoxes-v0", "non-Markov": "NonMarkov-v0", "hexapod": "Hexapod-v0"}
+ROW = re.compile(r"^\| (?P<learner>[^|]+) \| (?P<task>cart-pole|non-Markov|hexapod) \| (?P<gamma>[\d.]+) \(declared\) \| "
+                 r"(?P<cells>(?:\d+/\d+ \| ){%d})(?P<default>[^|]*)\|$" % len(RATIOS), re.M)
 
 
 @pytest.fixture(scope="module")
@@ -24,9 +24,14 @@ def records():
     return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
 
 
-def test_every_cell_and_default_of_the_table_is_measured(records):
-    rows = list(ROW.finditer((REPO / "docs" / "algorithms.md").read_text()))
-    assert len(rows) == 11  # P-Trace runs on the cart-pole only
+@pytest.fixture(scope="module")
+def text():
+    return (REPO / "docs" / "algorithms.md").read_text()
+
+
+def test_every_cell_and_default_of_the_table_is_measured(records, text):
+    rows = list(ROW.finditer(text))
+    assert len(rows) == sum(len(LEARNERS[name]["tasks"]) for name in LEARNERS)
     chosen = chosen_ratios(records)
     for row in rows:
         name, task = NAMES[row["learner"]], TASK_NAMES[row["task"]]
@@ -35,4 +40,14 @@ def test_every_cell_and_default_of_the_table_is_measured(records):
         assert row["cells"].rstrip(" |").split(" | ") == measured, row.group(0)
         if row["default"].strip():
             ratio, total = chosen[name]
-            assert row["default"].strip() == f"**{ratio:g}** ({total} of {10 if name != 'ptrace' else 5})", row.group(0)
+            runs = sum(successes(records, name, t, ratio, TASKS[t]["discount"])[1] for t in rule_tasks(name))
+            assert row["default"].strip() == f"**{ratio:g}** ({total} of {runs})", row.group(0)
+
+
+def test_the_on_line_table_is_measured(records, text):
+    shares = online_shares(records, "Hexapod-v0")
+    rows = list(re.finditer(r"^\| (?P<learner>[^|]+?) \| (?P<cells>(?:\d+% \| )*\d+%) \|$", text, re.M))
+    assert {NAMES[m["learner"]] for m in rows} == set(shares)
+    for row in rows:
+        by = shares[NAMES[row["learner"]]]
+        assert row["cells"].split(" | ") == [f"{by[r]:.0%}" for r in RATIOS], row.group(0)

@@ -90,9 +90,12 @@ class HexapodEnv(gym.Env):
     :param render_mode: ``None`` or ``"rgb_array"`` (a top view of the legs).
     """
 
-    #: ``discount``: the task's own horizon for learners that take it (``gamma=None``): about ten
-    #: steps, more than one 6-step gait cycle (``sb3_traces/common/discount.py``)
-    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1.0 / CONTROL_PERIOD_S), "discount": 0.9}
+    #: for learners that take them (``gamma=None``, ``relative_temperature=None``;
+    #: ``sb3_traces/common/task_declarations.py``): ``discount``, the task's own horizon, about ten
+    #: steps, more than one 6-step gait cycle; ``relative_temperature``, the exploration at which
+    #: every Q-table learner walks within 5 % of its best while it learns (docs/algorithms.md)
+    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1.0 / CONTROL_PERIOD_S), "discount": 0.9,
+                "relative_temperature": 0.1}
 
     def __init__(
         self,
