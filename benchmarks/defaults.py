@@ -50,9 +50,9 @@ REACHES = {"NoisyCartPoleBoxes-v0": 1_000, "Hexapod-v0": 0.8, "NonMarkov-v0": 1.
 HEXAPOD_EVAL_STEPS = 2_000
 SCALES = {
     "quick": {"envs": ("NoisyCartPoleBoxes-v0", "Hexapod-v0"), "learners": ("ctrace", "qlearning"), "seeds": range(1)},
-    # the table holds seeds 0-2; on the two tasks with a bar, seeds 3-9 too, for each learner's rate
+    # the table holds seeds 0-2; on the three tasks with a bar, seeds 3-9 too, for each learner's rate
     "paper": {"envs": tuple(LEARNERS), "learners": None, "seeds": range(3),
-              "rates": {"envs": ("NoisyCartPoleBoxes-v0", "Hexapod-v0"), "seeds": range(10)}},
+              "rates": {"envs": ("NoisyCartPoleBoxes-v0", "Hexapod-v0", "NonMarkov-v0"), "seeds": range(10)}},
 }
 
 
@@ -203,7 +203,8 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
         "",
         *([f"## Rates over seeds {min(config['rates']['seeds'])}-{max(config['rates']['seeds'])}", "",
            "Runs that reach the bar (the cart-pole balanced >= 1,000 steps greedily, the hexapod at >= 0.8 of the "
-           "gait) / runs, with Wilson's 95 % interval: three seeds say little, ten a little more.", "",
+           "gait, the non-Markov problem's greedy policy optimal) / runs, with Wilson's 95 % interval: three seeds "
+           "say little, ten a little more.", "",
            markdown_table(["env", *[n for n in names if any(r["key"]["algorithm"] == n for r in rated)]],
                           rate_rows(rated, [n for n in names if any(r["key"]["algorithm"] == n for r in rated)])), ""]
           if rated else []),
