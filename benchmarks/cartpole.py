@@ -278,14 +278,16 @@ def continuation_keys(records: list[dict[str, Any]], fastest: float, continuatio
     return keys
 
 
-def latest(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Each run once, in order: where a run was continued to a larger step cap, the continuation."""
+def without_step_cap(record: dict[str, Any]) -> str:
+    """The run's id whatever its step cap: a continuation and its first leg share it."""
     from sb3_traces.sweep.grid import run_id
 
-    def without_step_cap(record) -> str:
-        key = record["key"]
-        return run_id({**key, "settings": {**key["settings"], "max_steps": None}})
+    key = record["key"]
+    return run_id({**key, "settings": {**key["settings"], "max_steps": None}})
 
+
+def latest(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Each run once, in order: where a run was continued to a larger step cap, the continuation."""
     longest: dict[str, dict[str, Any]] = {}
     for record in records:
         base = without_step_cap(record)

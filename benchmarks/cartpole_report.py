@@ -274,6 +274,21 @@ def worker_hours(records) -> float:
     return sum(r["elapsed_s"] for r in records) / 3600
 
 
+def superseded(out: Path, *groups) -> list[dict[str, Any]]:
+    """The first legs of the continued runs among ``groups``, read from ``out``'s results files: the
+    continuations replace them in every table (and re-ran them from step 0), but they were run."""
+    caps = {cartpole.without_step_cap(r): r["key"]["settings"]["max_steps"] for group in groups for r in group}
+    legs = []
+    for name in ("results.jsonl", "variants.jsonl"):
+        path = out / name
+        if path.exists():
+            for record in map(json.loads, path.read_text().splitlines()):
+                cap = caps.get(cartpole.without_step_cap(record))
+                if cap is not None and record["key"]["settings"]["max_steps"] < cap:
+                    legs.append(record)
+    return legs
+
+
 def write_report(scale: str, out: Path, tuning, primary, variants, deep) -> str:
     """``report.md`` and the figures in ``out``."""
     chosen = chosen_temperatures(tuning)
@@ -296,6 +311,7 @@ def write_report(scale: str, out: Path, tuning, primary, variants, deep) -> str:
         figures += ["![readings: learning time](readings_learning_time.png)", "",
                     "![readings: robustness](readings_robustness.png)", ""]
     found = claims(primary, variants, chosen)
+    first_legs = superseded(out, primary, variants)
     caps = cartpole.SCALES[scale]["caps"]
     temperatures = ", ".join(f"{display(n)} {t:g}" for n, t in chosen.items())
     readings_text = "; ".join(f"**{name}**: {why}" for name, why in cartpole.READING_WHY.items())
@@ -303,8 +319,9 @@ def write_report(scale: str, out: Path, tuning, primary, variants, deep) -> str:
         f"# Noisy pole-and-cart ({scale} scale)",
         "",
         f"{len(primary):,} primary runs (the literal reading, both noise models, {runs_per_cell(*primary_c)} seeds per cell) and "
-        f"{len(variants):,} variant runs; {worker_hours([*tuning, *primary, *variants]):.2f} worker-hours (wall time "
-        f"per run on a shared 2-core machine). Caps: {caps['max_trials']:,} trials or {caps['max_steps']:,} steps, "
+        f"{len(variants):,} variant runs; {worker_hours([*tuning, *primary, *variants, *first_legs]):.2f} worker-hours "
+        f"(wall time per run on a shared 2-core machine; {worker_hours(first_legs):.2f} of them the first legs of the "
+        f"{len(first_legs)} continued runs). Caps: {caps['max_trials']:,} trials or {caps['max_steps']:,} steps, "
         f"whichever first (recorded per run as `stopped_by`){continuation_text(scale)}. Criterion: one trial of {cartpole.CRITERION:,} steps. "
         f"Learning trials start from uniform random states in ±0.05 per variable (ours: the paper does not say); the "
         f"zero start is a labelled variant. Robustness: {cartpole.RESTARTS} frozen greedy restarts from such states, "

@@ -174,6 +174,10 @@ def write_summary(
 ) -> str:
     sections, claims = [], []
     run_seconds = sum(r["elapsed_s"] for records in results.values() for r in records)
+    if results.get("cartpole"):  # the continued runs' first legs were run too
+        from benchmarks.cartpole_report import superseded
+
+        run_seconds += sum(r["elapsed_s"] for r in superseded(out / "cartpole", results["cartpole"]))
     for name, section in (("cartpole", cartpole_section), ("nonmarkov", nonmarkov_section), ("hexapod", hexapod_section)):
         if results.get(name):
             lines, found = section(results[name])

@@ -46,3 +46,17 @@ def test_a_continuation_is_the_same_run_with_a_larger_step_cap():
     longer = run_cartpole("qlearning", seed=3, noise_level=0.08, temperature=0.005, max_total_steps=30_000)
     assert short.stopped_by == "max_total_steps" and longer.trials > short.trials
     np.testing.assert_array_equal(longer.trial_lengths[: short.trials], short.trial_lengths)
+
+
+def test_the_report_counts_the_continued_runs_first_legs_as_work_done(tmp_path):
+    import json
+
+    from benchmarks.cartpole_report import superseded
+
+    first_leg = {**record("qlearning", 0, 399, "max_total_steps", level=0.08), "elapsed_s": 7.0}
+    other = {**record("qlearning", 1, 400, "max_total_steps", level=0.08), "elapsed_s": 3.0}
+    continued = {**record("qlearning", 0, 2_500, "criterion", level=0.08, max_steps=1_000), "elapsed_s": 70.0}
+    (tmp_path / "results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in (first_leg, other, continued)))
+    kept = cartpole.latest([first_leg, other, continued])
+    assert superseded(tmp_path, kept, []) == [first_leg]
+    assert superseded(tmp_path, [first_leg, other], []) == []  # nothing continued
