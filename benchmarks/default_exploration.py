@@ -57,6 +57,7 @@ LEARNERS: dict[str, dict[str, Any]] = {
     "qtrace": {"tasks": tuple(TASKS)},
     "ptrace": {"tasks": ("NoisyCartPoleBoxes-v0", "NonMarkov-v0")},
     "qlearning": {"tasks": tuple(TASKS)},
+    # the ratio grid ran SARSA(lambda) and Q(lambda) at 0.1, the others at SWEEP_LEARNING_RATE
     "sarsa_lambda": {"tasks": tuple(TASKS), "hyper": {"learning_rate": 0.1}},
     "q_lambda": {"tasks": tuple(TASKS), "hyper": {"learning_rate": 0.1}},
 }
@@ -67,6 +68,10 @@ ONLINE_SHARE = 0.95
 #: disjoint from the seeds the defaults are reported on (``benchmarks.defaults``: 0-9)
 TUNING_SEEDS = range(100, 120)
 Q_INIT_VARIANTS = (310.0, 620.0)
+#: the learning rates of the learning-rate block (each learner at the ratio it takes on each task)
+LEARNING_RATES = (0.05, 0.1, 0.2, 0.5)
+#: the learning rate of every run whose settings name none: the one the ratio grid was run at
+SWEEP_LEARNING_RATE = 0.5
 #: the first optimistic start, replaced because it held ~3 times a walking policy's value on the
 #: hexapod; its hexapod runs (made by the version that had it) are kept as the start's sensitivity
 FIRST_RULE = "every untried entry at max(0, r_max) / (1 - gamma), r_max the largest single reward: about 2,000"
@@ -89,7 +94,10 @@ SCALES = {
               # the start's sensitivity on the hexapod: fixed starts at 0.5 and 1 times the gait's
               # discounted reward (62 / (1 - 0.9)), at each learner's default ratio
               {"ratios": "default", "gammas": "declared", "seeds": TUNING_SEEDS, "learners": ("ctrace", "qlearning"),
-               "tasks": ("Hexapod-v0",), "q_inits": Q_INIT_VARIANTS, "steps_fraction": 1.0}],
+               "tasks": ("Hexapod-v0",), "q_inits": Q_INIT_VARIANTS, "steps_fraction": 1.0},
+              # the learning rate, each learner at the ratio it takes on each task
+              {"ratios": "default", "gammas": "declared", "seeds": TUNING_SEEDS, "learners": tuple(LEARNERS),
+               "learning_rates": LEARNING_RATES, "steps_fraction": 1.0}],
 }
 
 
@@ -98,8 +106,9 @@ def run_cell(key: dict[str, Any]) -> dict[str, Any]:
     from sb3_traces.registry import ALGOS
 
     s = key["settings"]
+    hyper = {"learning_rate": SWEEP_LEARNING_RATE, **s["hyper"]}
     model = ALGOS[key["algorithm"]](key["domain"], seed=key["seed"], gamma=s["gamma"],
-                                    relative_temperature=s["relative_temperature"], **s["hyper"])
+                                    relative_temperature=s["relative_temperature"], **hyper)
     model.learn(s["steps"])
     rewards, lengths = (model.get_env().env_method(method)[0] for method in ("get_episode_rewards", "get_episode_lengths"))
     return {"score": greedy_score(key["domain"], model, key["seed"]), "final_temperature": float(model.policy.temperature),
@@ -130,7 +139,9 @@ def block_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
     grid = []
     for name in config["learners"]:
         base = LEARNERS[name].get("hyper", {})
-        hypers = [{**base, "q_init": q} for q in config["q_inits"]] if "q_inits" in config else [base]
+        hypers = ([{**base, "q_init": q} for q in config["q_inits"]] if "q_inits" in config else
+                  [{**base, "learning_rate": rate} for rate in config["learning_rates"]] if "learning_rates" in config
+                  else [base])
         for task in config.get("tasks", LEARNERS[name]["tasks"]):
             ratios = (default_ratio(name, task),) if config["ratios"] == "default" else config["ratios"]
             gammas = (TASKS[task]["discount"],) if config["gammas"] == "declared" else config["gammas"]
@@ -208,6 +219,60 @@ def choice_shares(records: list[dict[str, Any]], resamples: int = 1_000, seed: i
     return shares
 
 
+def learning_rate_cells(records: list[dict[str, Any]], name: str) -> dict[str, list[tuple[int, int]]]:
+    """Per task the learner suits: runs at the bar / runs at each of :data:`LEARNING_RATES`, at the
+    ratio the learner takes on that task (its own, or the level the task declares)."""
+    return {task: [successes(records, name, task, default_ratio(name, task), TASKS[task]["discount"],
+                             {**LEARNERS[name].get("hyper", {}), "learning_rate": rate}) for rate in LEARNING_RATES]
+            for task in LEARNERS[name]["tasks"]}
+
+
+def current_learning_rate(name: str) -> float:
+    """The learner's rate before the learning-rate rule: the one the ratio grid ran it at."""
+    return float(LEARNERS[name].get("hyper", {}).get("learning_rate", SWEEP_LEARNING_RATE))
+
+
+def clearly_better(k1: int, n1: int, k2: int, n2: int) -> bool:
+    """Whether ``k1 / n1`` beats ``k2 / n2`` by a two-sided two-proportion z-test at 5 % (pooled)."""
+    if not (n1 and n2):
+        return False
+    pooled = (k1 + k2) / (n1 + n2)
+    spread = (pooled * (1 - pooled) * (1 / n1 + 1 / n2)) ** 0.5
+    return spread > 0 and (k1 / n1 - k2 / n2) / spread > 1.96
+
+
+def learning_rate_choice(records: list[dict[str, Any]], name: str) -> tuple[float, float] | None:
+    """``(the rule's pick, the rate the learner takes)`` (None before the block has run): the same
+    rule (:func:`pick`) for the learning rate, over every task the learner suits (no task declares
+    one), each at the ratio the learner takes there; the learner keeps its current rate
+    (:func:`current_learning_rate`: the paper's 0.5, SARSA(lambda) and Q(lambda) 0.1) unless the
+    pick's worst task is :func:`clearly_better` than the current rate's."""
+    cells = {task: row for task, row in learning_rate_cells(records, name).items() if any(n for _, n in row)}
+    if not cells:
+        return None
+    rates = np.array([[k / n if n else 0.0 for k, n in row] for row in cells.values()])
+    best = pick(rates, list(LEARNING_RATES))
+    current = LEARNING_RATES.index(current_learning_rate(name))
+
+    def worst(i: int) -> tuple[int, int]:
+        return min((row[i] for row in cells.values()), key=lambda kn: kn[0] / kn[1] if kn[1] else 0.0)
+
+    kept = best if clearly_better(*worst(best), *worst(current)) else current
+    return LEARNING_RATES[best], LEARNING_RATES[kept]
+
+
+def chosen_learning_rates(records: list[dict[str, Any]]) -> dict[str, tuple[float, int]]:
+    """Per learner, ``(the rate it takes, its successes there summed over its tasks)``
+    (:func:`learning_rate_choice`)."""
+    chosen = {}
+    for name in dict.fromkeys(r["key"]["algorithm"] for r in records):
+        choice = learning_rate_choice(records, name)
+        if choice is not None:
+            i = LEARNING_RATES.index(choice[1])
+            chosen[name] = (choice[1], sum(row[i][0] for row in learning_rate_cells(records, name).values()))
+    return chosen
+
+
 def most_successes(records: list[dict[str, Any]]) -> dict[str, tuple[float, int]]:
     """For comparison with the rule: per learner, the ratio with the most successes summed over
     :func:`rule_tasks` (ties: the larger), a rule that may give a task up."""
@@ -267,6 +332,27 @@ def success_rows(records: list[dict[str, Any]], ratios: list[float]) -> list[lis
                 declared = " (declared)" if gamma == TASKS[task]["discount"] else ""
                 rows.append([name, task, f"{gamma}{declared}", *[f"{k}/{n}" if n else "-" for k, n in counts]])
     return rows
+
+
+def learning_rate_lines(records: list[dict[str, Any]]) -> list[str]:
+    """The report's section on the learning rate (empty before its block has run)."""
+    chosen = chosen_learning_rates(records)
+    if not chosen:
+        return []
+    picks = {name: learning_rate_choice(records, name) for name in chosen}
+    rows = [[name, task, f"{default_ratio(name, task):g}", *[f"{k}/{n}" if n else "-" for k, n in row],
+             *([f"{current_learning_rate(name):g}", f"{picks[name][0]:g}", f"**{chosen[name][0]:g}**"] if i == 0
+               else ["", "", ""])]
+            for name in chosen for i, (task, row) in enumerate(learning_rate_cells(records, name).items())]
+    return ["## The learning rate", "",
+            "Each learner at the ratio it takes on each task (its own default, or the level the task declares), at "
+            "each learning rate; the same rule as for the ratio (the rate whose worst task does best, then the most "
+            "successes, then the larger rate), over every task the learner suits (no task declares a rate); a "
+            "learner keeps its current rate unless the pick's worst task beats the current rate's by a two-sided "
+            "two-proportion test at 5 %. One step of coordinate search: the ratio grid above ran at the current "
+            f"rates, {SWEEP_LEARNING_RATE:g} (SARSA(lambda) and Q(lambda): 0.1).", "",
+            markdown_table(["learner", "task", "ratio", *[f"rate {r:g}" for r in LEARNING_RATES], "current",
+                            "the rule's pick", "default"], rows), ""]
 
 
 def start_rows(records: list[dict[str, Any]], five_seed: list[dict[str, Any]],
@@ -332,7 +418,8 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path,
         "non-Markov problem's greedy policy optimal (payoff 1.0) after 20,000 steps; the hexapod's greedy policy "
         "walking >= 0.8 of the hand-crafted gait (the same start, the same 2,000 steps) after 20,000 steps; scored "
         "as `benchmarks.defaults` scores the defaults. `q_init='optimistic'`, "
-        "`temperature='auto'`; SARSA(lambda) and Q(lambda) at learning rate 0.1 (their default). "
+        "`temperature='auto'`; learning rate 0.5 (SARSA(lambda) and Q(lambda): 0.1) except in the learning-rate "
+        "section. "
         f"Tuning seeds {seeds[0]}-{seeds[-1]} (disjoint from the seeds the defaults are reported on, 0-9); "
         "the discount cells off the declared one have the first 10 of them.",
         "",
@@ -355,6 +442,7 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path,
          f"**On the grid's edge** (widen the grid): {', '.join(edge)}."),
         "",
         *level_lines,
+        *learning_rate_lines(records),
         *(["## The start's sensitivity on the hexapod", "",
            "The optimistic start (the largest discounted run of rewards seen, about 700-800 here after 20,000 steps) "
            "against fixed starts at 0.5 and 1 times the gait's discounted reward (62 / (1 - 0.9) = 620), at the "

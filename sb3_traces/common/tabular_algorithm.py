@@ -81,7 +81,8 @@ class TabularAlgorithm(BaseAlgorithm):
 
     :param env: the environment (an id such as ``"Hexapod-v0"``, an Env or a VecEnv); comes first
     :param policy: the policy class or alias; the tabular Q-table by default
-    :param learning_rate: beta in (0, 1], a float or a schedule of the remaining progress
+    :param learning_rate: beta in (0, 1], a float or a schedule of the remaining progress (None: the
+        algorithm's own ``default_learning_rate``, chosen by the rule of docs/algorithms.md, "Defaults")
     :param gamma: discount factor in [0, 1); None (default): the one the env declares for its task
         (``metadata["discount"]``: 0.9 on the hexapod), else 0.99 (``sb3_traces/common/task_declarations.py``)
     :param temperature: Boltzmann temperature: ``"auto"`` (default: ``relative_temperature`` times
@@ -118,6 +119,9 @@ class TabularAlgorithm(BaseAlgorithm):
     #: ``relative_temperature`` when none is given and the env declares none
     #: (``sb3_traces/common/exploration.py``: chosen per algorithm by one rule, docs/algorithms.md)
     default_relative_temperature: ClassVar[float] = scale_free.RELATIVE_TEMPERATURE
+    #: ``learning_rate`` when none is given: the paper's learning factor unless the rule of
+    #: docs/algorithms.md, "Defaults" (``benchmarks/default_exploration.py``) chose another
+    default_learning_rate: ClassVar[float] = 0.5
     #: parameters of this base class that a subclass accepts (through ``**kwargs``) but does not use;
     #: its docstring leaves them out
     ignored_parameters: ClassVar[tuple[str, ...]] = ()
@@ -136,7 +140,7 @@ class TabularAlgorithm(BaseAlgorithm):
         self,
         env: GymEnv | str | None = None,
         policy: str | type[BasePolicy] = "TabularQPolicy",
-        learning_rate: float | Schedule = 0.5,
+        learning_rate: float | Schedule | None = None,
         gamma: float | None = None,
         temperature: float | Schedule | str = scale_free.AUTO,
         exploration: str = "boltzmann",
@@ -155,6 +159,8 @@ class TabularAlgorithm(BaseAlgorithm):
     ) -> None:
         env, policy = _environment_first(env, policy, self.policy_aliases)
         name = type(self).__name__
+        if learning_rate is None:
+            learning_rate = self.default_learning_rate
         check_learning_rate(learning_rate, name)
         if gamma is not None:
             check_gamma(gamma, name)

@@ -24,3 +24,4 @@ class PTrace(TabularAlgorithm):
 
     step_function: ClassVar = p_trace_step
     default_relative_temperature: ClassVar[float] = 0.02  # docs/algorithms.md, "Defaults"
+    default_learning_rate: ClassVar[float] = 0.05  # docs/algorithms.md, "Defaults"

@@ -6,7 +6,7 @@ from typing import Any, ClassVar
 
 from sb3_traces.common.tabular_algorithm import TabularAlgorithm
 from sb3_traces.q_lambda.kernel import Q_LAMBDA_VARIANTS, QLambdaState, allocate_q_lambda_state, q_lambda_step
-from sb3_traces.sarsa_lambda.sarsa_lambda import TRACE_LEARNING_RATE, check_lambda
+from sb3_traces.sarsa_lambda.sarsa_lambda import check_lambda
 
 
 class QLambda(TabularAlgorithm):
@@ -30,13 +30,15 @@ class QLambda(TabularAlgorithm):
     :param policy: the policy class or alias; the tabular Q-table by default
     :param lambda_: the trace decay lambda in [0, 1]
     :param variant: ``"watkins"`` or ``"peng"``
-    :param learning_rate: alpha in (0, 1], a float or a schedule (default 0.1, not the paper's 0.5: an
-        accumulating trace reaches 1 / (1 - gamma lambda), see ``sarsa_lambda.TRACE_LEARNING_RATE``)
+    :param learning_rate: alpha in (0, 1], a float or a schedule (None: ``default_learning_rate``,
+        0.1, not the paper's 0.5: an accumulating trace reaches 1 / (1 - gamma lambda), and at 0.5 the
+        values diverge; docs/algorithms.md, "Defaults")
     """
 
     step_function: ClassVar = q_lambda_step
     uses_traces: ClassVar[bool] = False
     default_relative_temperature: ClassVar[float] = 0.1  # docs/algorithms.md, "Defaults"
+    default_learning_rate: ClassVar[float] = 0.1  # docs/algorithms.md, "Defaults"
 
     def __init__(
         self,
@@ -44,7 +46,7 @@ class QLambda(TabularAlgorithm):
         policy: Any = "TabularQPolicy",
         lambda_: float = 0.9,
         variant: str = "watkins",
-        learning_rate: Any = TRACE_LEARNING_RATE,
+        learning_rate: Any = None,
         **kwargs: Any,
     ) -> None:
         name = type(self).__name__

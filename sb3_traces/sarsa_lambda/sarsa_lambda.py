@@ -8,11 +8,6 @@ from sb3_traces.common.tabular_algorithm import TabularAlgorithm
 from sb3_traces.sarsa_lambda.kernel import SarsaLambdaState, allocate_sarsa_lambda_state, sarsa_lambda_step
 
 TRACE_KINDS = ("accumulating", "replacing")
-#: default alpha of the eligibility-trace learners (SARSA(lambda), Q(lambda)): an accumulating trace
-#: grows to 1 / (1 - gamma lambda) (10 at gamma 0.99, lambda 0.9), so the paper's 0.5 would step
-#: up to five times the error and the values diverge (the cart-pole then balances ~15 steps);
-#: 0.1 is Sutton & Barto's usual tabular step size (docs/algorithms.md, "Defaults")
-TRACE_LEARNING_RATE = 0.1
 
 
 def check_lambda(lambda_: float, algorithm: str) -> float:
@@ -44,13 +39,16 @@ class SarsaLambda(TabularAlgorithm):
     :param trace: ``"accumulating"`` (``e += 1``) or ``"replacing"`` (``e <- 1``)
     :param clear_other_actions: with replacing traces, also set ``e(s, b) <- 0`` for the other
         actions b of the visited state (Singh & Sutton's variant)
-    :param learning_rate: alpha in (0, 1], a float or a schedule (default 0.1, not the paper's 0.5:
-        see ``TRACE_LEARNING_RATE``)
+    :param learning_rate: alpha in (0, 1], a float or a schedule (None: ``default_learning_rate``,
+        0.1, not the paper's 0.5: an accumulating trace grows to 1 / (1 - gamma lambda), 10 at gamma
+        0.99 and lambda 0.9, so 0.5 would step up to five times the error and the values diverge;
+        docs/algorithms.md, "Defaults")
     """
 
     step_function: ClassVar = sarsa_lambda_step
     uses_traces: ClassVar[bool] = False
     default_relative_temperature: ClassVar[float] = 0.05  # docs/algorithms.md, "Defaults"
+    default_learning_rate: ClassVar[float] = 0.1  # docs/algorithms.md, "Defaults"
 
     def __init__(
         self,
@@ -59,7 +57,7 @@ class SarsaLambda(TabularAlgorithm):
         lambda_: float = 0.9,
         trace: str = "accumulating",
         clear_other_actions: bool = False,
-        learning_rate: Any = TRACE_LEARNING_RATE,
+        learning_rate: Any = None,
         **kwargs: Any,
     ) -> None:
         name = type(self).__name__

@@ -6,7 +6,11 @@ from __future__ import annotations
 import pytest
 
 from benchmarks.default_exploration import (
+    LEARNING_RATES,
     TASKS,
+    chosen_learning_rates,
+    clearly_better,
+    default_ratio,
     chosen_ratios,
     choice_shares,
     declared_level,
@@ -86,3 +90,36 @@ def test_choices_on_the_grids_edge_are_named():
     chosen = {"ctrace": (0.1, 8), "ptrace": (0.002, 5), "q_lambda": (0.5, 9)}
     assert on_the_edge(chosen, [0.002, 0.1, 0.5]) == ["ptrace", "q_lambda"]
     assert on_the_edge({"ctrace": (0.1, 8)}, [0.002, 0.1, 0.5]) == []
+
+
+def test_the_learning_rate_is_chosen_by_the_same_rule_at_the_ratio_the_learner_takes_on_each_task():
+    def run(task, rate, seed, success, ratio=None):
+        r = record("ptrace", task, default_ratio("ptrace", task) if ratio is None else ratio, seed, success)
+        r["key"]["settings"]["hyper"] = {"learning_rate": rate}
+        return r
+
+    # 0.05: both tasks 2/2; 0.5: the cart-pole 2/2, the non-Markov problem 0/2
+    records = [run(task, rate, s, rate == 0.05 or task == CARTPOLE) for task in (CARTPOLE, NONMARKOV)
+               for rate in LEARNING_RATES for s in range(2)]
+    assert chosen_learning_rates(records)["ptrace"] == (0.05, 4)
+    # runs at another ratio do not count
+    records += [run(NONMARKOV, 0.5, 9 + s, True, ratio=default_ratio("ptrace", NONMARKOV) * 2) for s in range(9)]
+    assert chosen_learning_rates(records)["ptrace"] == (0.05, 4)
+
+
+def test_a_learner_leaves_its_current_rate_only_for_a_clearly_better_worst_task():
+    assert clearly_better(16, 20, 8, 20)  # z = 2.58
+    assert not clearly_better(19, 20, 15, 20)  # z = 1.77: not at a two-sided 5 %
+    assert not clearly_better(2, 20, 1, 20)
+    assert not clearly_better(20, 20, 20, 20)  # no spread
+
+    def run(rate, seed, success):
+        r = record("qtrace", CARTPOLE, default_ratio("qtrace", CARTPOLE), seed, success)
+        r["key"]["settings"]["hyper"] = {"learning_rate": rate}
+        return r
+
+    # only the cart-pole has runs here; 0.1 beats the current 0.5 by 2 of 20: kept at 0.5
+    records = [run(rate, s, s < {0.1: 12, 0.5: 10}.get(rate, 0)) for rate in LEARNING_RATES for s in range(20)]
+    assert chosen_learning_rates(records)["qtrace"][0] == 0.5
+    records = [run(rate, s, s < {0.1: 19, 0.5: 8}.get(rate, 0)) for rate in LEARNING_RATES for s in range(20)]
+    assert chosen_learning_rates(records)["qtrace"][0] == 0.1

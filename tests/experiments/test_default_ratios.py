@@ -1,6 +1,6 @@
 """The defaults are what the committed default-exploration runs choose by the documented rules
-(``benchmarks/default_exploration.py``): every Q-table learner's own ``default_relative_temperature``,
-and the level the hexapod envs declare."""
+(``benchmarks/default_exploration.py``): every Q-table learner's own ``default_relative_temperature``
+and ``default_learning_rate``, and the level the hexapod envs declare."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from benchmarks.default_exploration import LEARNERS, chosen_ratios, declared_level
+from benchmarks.default_exploration import LEARNERS, chosen_learning_rates, chosen_ratios, declared_level
 from sb3_traces.envs.hexapod.env import HexapodEnv
 from sb3_traces.registry import ALGOS
 
@@ -31,3 +31,11 @@ def test_the_class_default_is_the_rules_choice(records, name):
 
 def test_the_hexapod_declares_the_level_its_runs_choose(records):
     assert HexapodEnv.metadata["relative_temperature"] == declared_level(records, "Hexapod-v0")
+
+
+@pytest.mark.parametrize("name", sorted(LEARNERS))
+def test_the_class_learning_rate_is_the_rules_choice(records, name):
+    rate, successes = chosen_learning_rates(records)[name]
+    assert ALGOS[name].default_learning_rate == rate, (
+        f"{name}: the committed runs choose learning_rate {rate} ({successes} successes)"
+    )
