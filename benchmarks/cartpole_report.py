@@ -31,6 +31,7 @@ from benchmarks.cartpole_figures import write_figure
 from benchmarks.exploration_rule import choice_stability
 from benchmarks.markdown import markdown_table
 from benchmarks.stats import format_ci
+from sb3_traces.sweep import ResultsFile
 
 CENSORED = (
     "A run is *censored* when it hit a cap (1,000,000 trials or 50,000,000 steps at the paper scale, whichever "
@@ -282,7 +283,7 @@ def superseded(out: Path, *groups) -> list[dict[str, Any]]:
     for name in ("results.jsonl", "variants.jsonl"):
         path = out / name
         if path.exists():
-            for record in map(json.loads, path.read_text().splitlines()):
+            for record in ResultsFile(path).read():
                 cap = caps.get(cartpole.without_step_cap(record))
                 if cap is not None and record["key"]["settings"]["max_steps"] < cap:
                     legs.append(record)

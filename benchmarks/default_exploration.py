@@ -35,6 +35,7 @@ for the start's sensitivity: ``results_five_seed_sweep.jsonl`` (the current star
 
 from __future__ import annotations
 
+import functools
 import sys
 from pathlib import Path
 from typing import Any
@@ -125,6 +126,7 @@ def keys(blocks: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return list(grid.values())
 
 
+@functools.cache
 def default_ratio(name: str, task: str) -> float:
     """The ratio ``name`` takes on ``task`` with nothing passed: the task's declared one, else its own."""
     import gymnasium as gym
@@ -152,13 +154,19 @@ def block_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
     return grid
 
 
-def scores(records: list[dict[str, Any]], name: str, task: str, ratio: float, gamma: float,
-           hyper: dict[str, Any] | None = None) -> list[float]:
-    """The cell's scores; ``hyper`` None: the learner's own settings (no q_init variant)."""
+def cell(records: list[dict[str, Any]], name: str, task: str, ratio: float, gamma: float,
+         hyper: dict[str, Any] | None = None) -> list[dict[str, Any]]:
+    """The cell's runs; ``hyper`` None: the learner's own settings (no q_init or learning-rate variant)."""
     hyper = LEARNERS[name].get("hyper", {}) if hyper is None else hyper
-    return [r["result"]["score"] for r in records if r["key"]["algorithm"] == name and r["key"]["domain"] == task
+    return [r for r in records if r["key"]["algorithm"] == name and r["key"]["domain"] == task
             and r["key"]["settings"]["relative_temperature"] == ratio and r["key"]["settings"]["gamma"] == gamma
             and r["key"]["settings"]["hyper"] == hyper]
+
+
+def scores(records: list[dict[str, Any]], name: str, task: str, ratio: float, gamma: float,
+           hyper: dict[str, Any] | None = None) -> list[float]:
+    """The cell's scores (:func:`cell`)."""
+    return [r["result"]["score"] for r in cell(records, name, task, ratio, gamma, hyper)]
 
 
 def successes(records: list[dict[str, Any]], name: str, task: str, ratio: float, gamma: float,
@@ -180,8 +188,14 @@ def pick(per_task: np.ndarray, ratios: list[float]) -> int:
     return max(range(len(ratios)), key=lambda i: (per_task[:, i].min(), per_task[:, i].sum(), ratios[i]))
 
 
-def chosen_ratios(records: list[dict[str, Any]], over=rule_tasks) -> dict[str, tuple[float, int]]:
-    """The rule (:func:`pick`) per learner over the tasks ``over(name)`` (:func:`rule_tasks`) at
+def summed(per_task: np.ndarray, ratios: list[float]) -> int:
+    """For comparison with :func:`pick`: the ratio with the most successes summed over the tasks
+    (ties: the larger), a rule that may give a task up."""
+    return max(range(len(ratios)), key=lambda i: (per_task[:, i].sum(), ratios[i]))
+
+
+def chosen_ratios(records: list[dict[str, Any]], over=rule_tasks, rule=pick) -> dict[str, tuple[float, int]]:
+    """``rule`` (:func:`pick`) per learner over the tasks ``over(name)`` (:func:`rule_tasks`) at
     their declared discounts: ``{name: (ratio, successes there summed over the tasks)}``."""
     chosen = {}
     ratios = sorted({r["key"]["settings"]["relative_temperature"] for r in records})
@@ -189,7 +203,7 @@ def chosen_ratios(records: list[dict[str, Any]], over=rule_tasks) -> dict[str, t
         tasks = [t for t in over(name) if any(r["key"]["domain"] == t for r in records)]
         cells = [[successes(records, name, t, ratio, TASKS[t]["discount"]) for ratio in ratios] for t in tasks]
         rates = np.array([[k / n if n else 0.0 for k, n in row] for row in cells])
-        best = pick(rates, ratios)
+        best = rule(rates, ratios)
         chosen[name] = (ratios[best], sum(row[best][0] for row in cells))
     return chosen
 
@@ -203,12 +217,9 @@ def choice_shares(records: list[dict[str, Any]], resamples: int = 1_000, seed: i
     ratios = sorted({r["key"]["settings"]["relative_temperature"] for r in records})
     shares = {}
     for name in dict.fromkeys(r["key"]["algorithm"] for r in records):
-        success = {}  # (task, ratio, seed) -> reached the bar, at the declared discounts
-        for r in records:
-            k, s = r["key"], r["key"]["settings"]
-            if (k["algorithm"] == name and k["domain"] in rule_tasks(name) and s["gamma"] == TASKS[k["domain"]]["discount"]
-                    and s["hyper"] == LEARNERS[name].get("hyper", {})):
-                success[k["domain"], s["relative_temperature"], k["seed"]] = r["result"]["score"] >= TASKS[k["domain"]]["success"]
+        success = {(task, ratio, r["key"]["seed"]): r["result"]["score"] >= TASKS[task]["success"]
+                   for task in rule_tasks(name) for ratio in ratios
+                   for r in cell(records, name, task, ratio, TASKS[task]["discount"])}  # at the declared discounts
         tasks = sorted({t for t, _, _ in success})
         seeds = sorted({seed for _, _, seed in success})
         table = np.array([[[success.get((t, ratio, seed), False) for ratio in ratios] for t in tasks] for seed in seeds])
@@ -241,8 +252,9 @@ def clearly_better(k1: int, n1: int, k2: int, n2: int) -> bool:
     return spread > 0 and (k1 / n1 - k2 / n2) / spread > 1.96
 
 
-def learning_rate_choice(records: list[dict[str, Any]], name: str) -> tuple[float, float] | None:
-    """``(the rule's pick, the rate the learner takes)`` (None before the block has run): the same
+def learning_rate_choice(records: list[dict[str, Any]], name: str) -> tuple[float, float, int] | None:
+    """``(the rule's pick, the rate the learner takes, its successes there summed over the tasks)``
+    (None before the block has run): the same
     rule (:func:`pick`) for the learning rate, over every task the learner suits (no task declares
     one), each at the ratio the learner takes there; the learner keeps its current rate
     (:func:`current_learning_rate`: the paper's 0.5, SARSA(lambda) and Q(lambda) 0.1) unless the
@@ -258,48 +270,26 @@ def learning_rate_choice(records: list[dict[str, Any]], name: str) -> tuple[floa
         return min((row[i] for row in cells.values()), key=lambda kn: kn[0] / kn[1] if kn[1] else 0.0)
 
     kept = best if clearly_better(*worst(best), *worst(current)) else current
-    return LEARNING_RATES[best], LEARNING_RATES[kept]
+    return LEARNING_RATES[best], LEARNING_RATES[kept], sum(row[kept][0] for row in cells.values())
 
 
 def chosen_learning_rates(records: list[dict[str, Any]]) -> dict[str, tuple[float, int]]:
     """Per learner, ``(the rate it takes, its successes there summed over its tasks)``
     (:func:`learning_rate_choice`)."""
-    chosen = {}
-    for name in dict.fromkeys(r["key"]["algorithm"] for r in records):
-        choice = learning_rate_choice(records, name)
-        if choice is not None:
-            i = LEARNING_RATES.index(choice[1])
-            chosen[name] = (choice[1], sum(row[i][0] for row in learning_rate_cells(records, name).values()))
-    return chosen
-
-
-def most_successes(records: list[dict[str, Any]]) -> dict[str, tuple[float, int]]:
-    """For comparison with the rule: per learner, the ratio with the most successes summed over
-    :func:`rule_tasks` (ties: the larger), a rule that may give a task up."""
-    ratios = sorted({r["key"]["settings"]["relative_temperature"] for r in records})
-    result = {}
-    for name in dict.fromkeys(r["key"]["algorithm"] for r in records):
-        totals = {ratio: sum(successes(records, name, t, ratio, TASKS[t]["discount"])[0] for t in rule_tasks(name))
-                  for ratio in ratios}
-        best = max(ratios, key=lambda ratio: (totals[ratio], ratio))
-        result[name] = (best, totals[best])
-    return result
+    choices = {name: learning_rate_choice(records, name) for name in dict.fromkeys(r["key"]["algorithm"] for r in records)}
+    return {name: choice[1:] for name, choice in choices.items() if choice is not None}
 
 
 def online_shares(records: list[dict[str, Any]], task: str) -> dict[str, dict[float, float]]:
     """Per learner and ratio, the mean on-line reward per step over the runs (the task's declared
     discount, the learner's own settings) as a share of the learner's best over the ratios."""
-    gamma = TASKS[task]["discount"]
+    ratios = sorted({r["key"]["settings"]["relative_temperature"] for r in records})
     means: dict[str, dict[float, float]] = {}
     for name in dict.fromkeys(r["key"]["algorithm"] for r in records):
-        cells: dict[float, list[float]] = {}
-        for r in records:
-            k, s = r["key"], r["key"]["settings"]
-            if (k["algorithm"] == name and k["domain"] == task and s["gamma"] == gamma
-                    and s["hyper"] == LEARNERS[name].get("hyper", {})):
-                cells.setdefault(s["relative_temperature"], []).append(r["result"]["online_reward_per_step"])
-        if cells:
-            means[name] = {ratio: float(np.mean(v)) for ratio, v in sorted(cells.items())}
+        cells = {ratio: [r["result"]["online_reward_per_step"] for r in cell(records, name, task, ratio, TASKS[task]["discount"])]
+                 for ratio in ratios}
+        if any(cells.values()):
+            means[name] = {ratio: float(np.mean(v)) for ratio, v in cells.items() if v}
     return {name: {ratio: m / max(by.values()) for ratio, m in by.items()} for name, by in means.items()}
 
 
@@ -336,14 +326,14 @@ def success_rows(records: list[dict[str, Any]], ratios: list[float]) -> list[lis
 
 def learning_rate_lines(records: list[dict[str, Any]]) -> list[str]:
     """The report's section on the learning rate (empty before its block has run)."""
-    chosen = chosen_learning_rates(records)
-    if not chosen:
+    choices = {name: learning_rate_choice(records, name) for name in dict.fromkeys(r["key"]["algorithm"] for r in records)}
+    choices = {name: choice for name, choice in choices.items() if choice is not None}
+    if not choices:
         return []
-    picks = {name: learning_rate_choice(records, name) for name in chosen}
     rows = [[name, task, f"{default_ratio(name, task):g}", *[f"{k}/{n}" if n else "-" for k, n in row],
-             *([f"{current_learning_rate(name):g}", f"{picks[name][0]:g}", f"**{chosen[name][0]:g}**"] if i == 0
+             *([f"{current_learning_rate(name):g}", f"{choices[name][0]:g}", f"**{choices[name][1]:g}**"] if i == 0
                else ["", "", ""])]
-            for name in chosen for i, (task, row) in enumerate(learning_rate_cells(records, name).items())]
+            for name in choices for i, (task, row) in enumerate(learning_rate_cells(records, name).items())]
     return ["## The learning rate", "",
             "Each learner at the ratio it takes on each task (its own default, or the level the task declares), at "
             "each learning rate; the same rule as for the ratio (the rate whose worst task does best, then the most "
@@ -410,7 +400,8 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path,
             f"**{level:g}**{' (on the edge of the grid)' if level == max(ratios) else ''}. There, greedy runs at the bar:", "",
             markdown_table(["learner", "runs >= 0.8"], at_level), ""]
     both = chosen_ratios(records, over=lambda name: LEARNERS[name]["tasks"])
-    summed = most_successes(records)
+    sums = chosen_ratios(records, rule=summed)
+    first_ratios = sorted({r["key"]["settings"]["relative_temperature"] for r in first_rule or []})
     lines = [
         f"# The default exploration: relative temperature and discount ({scale} scale)",
         "",
@@ -435,7 +426,7 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path,
                         "most successes summed", "over every task"],
                        [[n, f"{ratio:g}", total,
                          ", ".join(f"{r:g}: {share:.0%}" for r, share in shares[n].items() if share >= 0.005),
-                         f"{summed[n][0]:g} ({summed[n][1]})", f"{both[n][0]:g} ({both[n][1]})"]
+                         f"{sums[n][0]:g} ({sums[n][1]})", f"{both[n][0]:g} ({both[n][1]})"]
                         for n, (ratio, total) in chosen.items()]),
         "",
         ("No choice is on the grid's edge." if not edge else
@@ -451,10 +442,8 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path,
            markdown_table(["learner", "q_init", "ratio", "runs >= 0.8", "greedy / gait"], sensitivity), ""]
           if sensitivity else []),
         *([f"Every hexapod cell under the first rule, {EARLIER_PROTOCOL}:", "",
-           markdown_table(["learner", "task", "gamma", *[f"ratio {r:g}" for r in sorted({
-               r["key"]["settings"]["relative_temperature"] for r in first_rule})]],
-               success_rows(first_rule, sorted({r["key"]["settings"]["relative_temperature"] for r in first_rule}))),
-           ""] if first_rule else []),
+           markdown_table(["learner", "task", "gamma", *[f"ratio {r:g}" for r in first_ratios]],
+                          success_rows(first_rule, first_ratios)), ""] if first_rule else []),
         f"Command: `python -m benchmarks.default_exploration --scale {scale}`; raw results: `results.jsonl`.",
         "",
     ]

@@ -159,13 +159,18 @@ UNITS = {
 }
 
 
+def scores_of(records: list[dict[str, Any]], env_id: str, name: str) -> list[float]:
+    """The scores of ``name``'s runs on ``env_id``, in the order run."""
+    return [r["result"]["score"] for r in records if r["key"]["domain"] == env_id and r["key"]["algorithm"] == name]
+
+
 def rate_rows(records: list[dict[str, Any]], names: list[str]) -> list[list[str]]:
     """Per env with a bar: each learner's runs at the bar / runs, with Wilson's 95 % interval."""
     rows = []
     for env_id in dict.fromkeys(r["key"]["domain"] for r in records):
         cells = []
         for name in names:
-            scores = [r["result"]["score"] for r in records if r["key"]["domain"] == env_id and r["key"]["algorithm"] == name]
+            scores = scores_of(records, env_id, name)
             if not scores:
                 cells.append("-")
                 continue
@@ -184,12 +189,13 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
     records = [r for r in records if r["key"]["seed"] in config["seeds"]]
     envs = list(dict.fromkeys(r["key"]["domain"] for r in records))
     names = list(dict.fromkeys(r["key"]["algorithm"] for r in records))
+    rated_names = [n for n in names if any(r["key"]["algorithm"] == n for r in rated)]
     seeds = sorted({r["key"]["seed"] for r in records})
     rows = []
     for env_id in envs:
         cells = []
         for name in names:
-            scores = [r["result"]["score"] for r in records if r["key"]["domain"] == env_id and r["key"]["algorithm"] == name]
+            scores = scores_of(records, env_id, name)
             cells.append(cell_text(env_id, scores) if scores else "-")
         rows.append([f"`{env_id}`", f"{recommendation(env_id).n_timesteps:,}", UNITS[env_id], *cells])
     lines = [
@@ -205,8 +211,7 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
            "Runs that reach the bar (the cart-pole balanced >= 1,000 steps greedily, the hexapod at >= 0.8 of the "
            "gait, the non-Markov problem's greedy policy optimal) / runs, with Wilson's 95 % interval: three seeds "
            "say little, ten a little more.", "",
-           markdown_table(["env", *[n for n in names if any(r["key"]["algorithm"] == n for r in rated)]],
-                          rate_rows(rated, [n for n in names if any(r["key"]["algorithm"] == n for r in rated)])), ""]
+           markdown_table(["env", *rated_names], rate_rows(rated, rated_names)), ""]
           if rated else []),
         f"Command: `python -m benchmarks.defaults --scale {scale}`; raw results: `results.jsonl`.",
         "",

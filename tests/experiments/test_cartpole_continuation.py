@@ -52,10 +52,14 @@ def test_the_report_counts_the_continued_runs_first_legs_as_work_done(tmp_path):
     import json
 
     from benchmarks.cartpole_report import superseded
+    from sb3_traces.sweep import run_id
 
-    first_leg = {**record("qlearning", 0, 399, "max_total_steps", level=0.08), "elapsed_s": 7.0}
-    other = {**record("qlearning", 1, 400, "max_total_steps", level=0.08), "elapsed_s": 3.0}
-    continued = {**record("qlearning", 0, 2_500, "criterion", level=0.08, max_steps=1_000), "elapsed_s": 70.0}
+    def written(run, elapsed_s):  # as the sweep writes a record: with its run's id
+        return {"id": run_id(run["key"]), **run, "elapsed_s": elapsed_s}
+
+    first_leg = written(record("qlearning", 0, 399, "max_total_steps", level=0.08), 7.0)
+    other = written(record("qlearning", 1, 400, "max_total_steps", level=0.08), 3.0)
+    continued = written(record("qlearning", 0, 2_500, "criterion", level=0.08, max_steps=1_000), 70.0)
     (tmp_path / "results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in (first_leg, other, continued)))
     kept = cartpole.latest([first_leg, other, continued])
     assert superseded(tmp_path, kept, []) == [first_leg]
