@@ -94,7 +94,7 @@ class TabularAlgorithm(BaseAlgorithm):
     :param q_init: initial value of the table: ``"optimistic"`` (default: every entry never updated
         holds the largest discounted run of rewards seen so far, at least 0), or a number
     :param relative_temperature: with ``temperature="auto"``, T as a fraction of the mean action gap
-        (None: the one the env declares for its task, ``metadata["relative_temperature"]``: 0.2 on
+        (None: the one the env declares for its task, ``metadata["relative_temperature"]``: 0.1 on
         the hexapod, else the algorithm's own ``default_relative_temperature``)
     :param log_interval: default number of episodes between two log dumps (``learn`` can override)
     :param policy_kwargs: extra keyword arguments of the policy
