@@ -53,7 +53,7 @@ from benchmarks.hexapod_rollouts import (
     table_policy,
 )
 from benchmarks.hexapod_rule import per_learner_rule, q_init_for, setting_of, shared_rule, tuning_scores
-from sb3_traces.common.learn_loop import ACTIONS, NON_POLICY, UPDATES
+from sb3_traces.compiled.learn_loop import ACTIONS, NON_POLICY, UPDATES
 from sb3_traces.envs.hexapod.constants import LOADED_SERVOS
 from sb3_traces.registry import ALGOS
 from sb3_traces.sweep import make_grid

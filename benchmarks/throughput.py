@@ -43,13 +43,15 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 import sb3_traces  # noqa: F401  (registers the envs)
 from benchmarks.reference_loop import check_same_work, hand_written_q_learning
+from sb3_traces.common.action_selection import BOLTZMANN
 from sb3_traces.common.docstrings import first_sentence
 from sb3_traces.common.traces import CONTINUING, TERMINATED
+from sb3_traces.compiled.behaviour import Behaviour
+from sb3_traces.compiled.binding import bind
 from sb3_traces.envs.cartpole.dynamics import cartpole_params
 from sb3_traces.registry import TABULAR_ALGOS
 from sb3_traces.runner import run_cartpole
 from sb3_traces.runner.cartpole import cartpole_env_step, cartpole_reset
-from sb3_traces.runner.specialise import bind_learner, unbound_learner
 
 RESULTS = pathlib.Path(__file__).resolve().parent / "results"
 ENV_ID = "NoisyCartPoleBoxes-v0"
@@ -69,8 +71,6 @@ REWARD_INTERVALS = (1, 2, 5, 10, 20, 50, 100)
 STATE_COUNTS = (10, 100, 1_000, 10_000, 100_000)
 #: step counts of one measurement (paper scale; quick: 5 %)
 SCALES = {"paper": 1.0, "quick": 0.05}
-
-learner_step = learner_act = unbound_learner
 
 
 def cpu_seconds() -> float:
@@ -227,23 +227,32 @@ class _ShapeEnv(gym.Env):
         return 0, 0.0, False, False, {}
 
 
-def _rule_cost_loop(table, learner_state, states, actions, reward_interval, episode_length, beta, gamma):
-    """The learner's step over pre-drawn transitions: a reward of 1 every ``reward_interval`` steps,
-    an episode end every ``episode_length`` steps, every action a policy action (no trace cuts)."""
-    updates = 0
-    n = states.shape[0] - 1
-    for t in range(n):
-        r = 1.0 if (t + 1) % reward_interval == 0 else 0.0
-        outcome = TERMINATED if (t + 1) % episode_length == 0 else CONTINUING
-        updates += learner_step(table, learner_state, 0, states[t], actions[t], True, r, outcome, states[t + 1], beta, gamma)
-    return updates
+def rule_cost_loop(learner_step):
+    """The loop timing one learner's compiled ``step_function`` alone."""
+
+    def step_transitions(table, learner_state, states, actions, reward_interval, episode_length, beta, gamma):
+        """The learner's step over pre-drawn transitions: a reward of 1 every ``reward_interval``
+        steps, an episode end every ``episode_length`` steps, every action a policy action (no trace
+        cuts), chosen at T = TEMPERATURE."""
+        behaviour = Behaviour(BOLTZMANN, TEMPERATURE, 0.0)
+        updates = 0
+        n = states.shape[0] - 1
+        for t in range(n):
+            r = 1.0 if (t + 1) % reward_interval == 0 else 0.0
+            outcome = TERMINATED if (t + 1) % episode_length == 0 else CONTINUING
+            updates += learner_step(
+                table, learner_state, 0, states[t], actions[t], True, r, outcome, states[t + 1], beta, gamma, behaviour
+            )
+        return updates
+
+    return step_transitions
 
 
 def rule_cost_ns(name: str, n_states: int, reward_interval: int, steps: int, episode_length: int = 1000) -> float:
     """ns per step of ``name``'s update rule (uniformly random states: the worst case for traces)."""
     cls = TABULAR_ALGOS[name]
     model = cls(_ShapeEnv(n_states), seed=0, **SPARSITY_ALGOS[name])
-    loop = bind_learner(_rule_cost_loop, cls.step_function, cls.act_function)
+    loop = bind(rule_cost_loop, learner_step=cls.step_function)
     rng = np.random.default_rng(0)
     states = rng.integers(0, n_states, steps + 1)
     actions = rng.integers(0, 2, steps)

@@ -6,7 +6,7 @@ namespaced (``"sb3_traces/Hexapod-v0"``).
 
 __version__ = "0.1.0"
 
-from sb3_traces import compile_cache
+from sb3_traces.compiled import cache as compile_cache
 
 compile_cache.install()  # before any compiled function is defined: the cache follows every edit
 

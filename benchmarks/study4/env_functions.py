@@ -35,6 +35,9 @@ from sb3_traces.runner.cartpole import cartpole_env_step, cartpole_reset
 
 #: cells per dimension of ``PuddleWorldGrid-v0`` and ``MountainCarTabular-v0`` (their defaults)
 GRID_BINS = 20
+#: redraws of a puddle-world start in the goal before giving up (the goal is a corner of the square:
+#: a million draws all inside it do not happen)
+MAX_START_REDRAWS = 1_000_000
 
 
 # ---------------------------------------------------------------- puddle-world (PuddleWorldGrid-v0)
@@ -48,7 +51,11 @@ def puddle_reset(env_state, env_params, env_rng):
     """``PuddleWorldEnv.reset``: a uniform point of the square, redrawn while in the goal."""
     env_state[0] = env_rng.uniform(0.0, 1.0)
     env_state[1] = env_rng.uniform(0.0, 1.0)
+    redraws = 0
     while is_goal(env_state[0], env_state[1]):
+        redraws += 1
+        if redraws > MAX_START_REDRAWS:
+            raise RuntimeError("puddle-world reset: every start drawn was in the goal (is_goal changed?)")
         env_state[0] = env_rng.uniform(0.0, 1.0)
         env_state[1] = env_rng.uniform(0.0, 1.0)
     return _puddle_observe(env_state)

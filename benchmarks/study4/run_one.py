@@ -76,7 +76,7 @@ def run_episodes(algorithm: str, domain: Domain, seed: int, step_size: float, ep
     errors = np.zeros(episodes if reference.size else 0)
     updates = loop(
         setup.table, setup.learner_state, np.zeros(domain.state_size), domain.make_params(),
-        setup.mode, setup.temperature, setup.epsilon, setup.beta, setup.gamma, domain.max_episode_steps,
+        int(setup.mode), setup.temperature, setup.epsilon, setup.beta, setup.gamma, domain.max_episode_steps,
         setup.learner_rng, np.random.default_rng(seed), reference, returns, lengths, errors,
     )
     return StudyRun(returns, lengths, errors, setup.table.copy(), int(updates))

@@ -65,7 +65,7 @@ def ahc_clear(tr, e):
 
 
 @numba.njit(cache=True, _nrt=False)
-def ahc_step(table, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
+def ahc_step(table, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma, behaviour):
     """One environment step of AHC in env ``e``: ``table`` is the policy's ``(w, v)``, ``beta`` the
     critic's learning rate, the actor's alpha and the decays come from the state. Returns the
     number of boxes whose weights were updated."""

@@ -134,7 +134,7 @@ def boxes_learn_from_failure(table, tr, e):
 
 
 @numba.njit(cache=True, _nrt=False)
-def boxes_step(table, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
+def boxes_step(table, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma, behaviour):
     """One environment step of BOXES in env ``e`` (``is_policy``, ``beta``, ``gamma`` are unused).
 
     Returns the number of (box, action) statistics updated with a trial's decisions.

@@ -82,7 +82,7 @@ def sammut_law_learn_from_failure(table, tr, e):
 
 
 @numba.njit(cache=True, _nrt=False)
-def sammut_law_step(table, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
+def sammut_law_step(table, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma, behaviour):
     """One environment step in env ``e`` (``is_policy``, ``beta``, ``gamma`` are unused).
 
     Returns the number of (box, action) statistics updated with a trial's steps.

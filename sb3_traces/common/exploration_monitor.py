@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from sb3_traces.common.learn_loop import WINDOW_ACTIONS, WINDOW_NON_POLICY, WINDOW_UPDATES
+from sb3_traces.compiled.learn_loop import WINDOW_ACTIONS, WINDOW_NON_POLICY, WINDOW_UPDATES
 
 WINDOW = 2_000
 MAX_WINDOW = 5 * WINDOW

@@ -35,14 +35,10 @@ from sb3_traces.common.docstrings import (
     complete_parameters, constructor_parameters, documented_parameters, parameter_texts,
 )
 from sb3_traces.common.exploration_monitor import ExplorationMonitor
-from sb3_traces.common.learn_loop import (
-    ACTIONS, ACTIVE_SUM, INVALID_STEP, LOG_COUNTERS, N_COUNTERS, NON_POLICY, UPDATES, LearnLoop,
-    compiled_act_batch, compiled_step_batch,
-)
 from sb3_traces.common.lean_vec_env import LeanVecEnv, is_own_env
 from sb3_traces.common.observation import check_action_space
 from sb3_traces.common.saved_by import check_saved_by
-from sb3_traces.common.traces import TERMINATED, TRUNCATED, allocate_traces
+from sb3_traces.common.traces import TERMINATED, TRUNCATED, allocate_traces, trace_active_pairs
 from sb3_traces.common.validation import (
     check_epsilon,
     check_gamma,
@@ -50,6 +46,10 @@ from sb3_traces.common.validation import (
     check_relative_temperature,
     check_rewards,
     check_total_timesteps,
+)
+from sb3_traces.compiled.learn_loop import (
+    ACTIONS, ACTIVE_SUM, INVALID_STEP, LOG_COUNTERS, N_COUNTERS, NON_POLICY, UPDATES, LearnLoop,
+    compiled_act_batch, compiled_step_batch, no_active_pairs,
 )
 from sb3_traces.policies.q_table import TabularQPolicy
 
@@ -110,7 +110,8 @@ class TabularAlgorithm(BaseAlgorithm):
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"TabularQPolicy": TabularQPolicy}
     policy: TabularQPolicy
     #: the compiled per-env step rule ``step(table, state, e, s, a, is_policy, r, outcome, s_next, beta,
-    #: gamma) -> updates``: ``table`` is ``policy.learning_table``, ``state`` the learner state
+    #: gamma, behaviour) -> updates``: ``table`` is ``policy.learning_table``, ``state`` the learner
+    #: state, ``behaviour`` the policy that chose ``a`` (``compiled/behaviour.py``)
     step_function: ClassVar[Callable]
     #: the compiled ``act(table, s, mode, temperature, epsilon, u) -> (action, is_policy)``
     act_function: ClassVar[Callable] = q_table_act
@@ -380,7 +381,7 @@ class TabularAlgorithm(BaseAlgorithm):
         """The step loop: select, step the env, check, update the table, callbacks and logs.
 
         Per step two compiled calls (the class's ``act_function`` and ``step_function`` over the
-        envs, ``common/learn_loop.py``), no torch, no ``policy.predict``: the table is the policy's
+        envs, ``compiled/learn_loop.py``), no torch, no ``policy.predict``: the table is the policy's
         ``learning_table`` (a numpy view of its parameter). Bad data (a non-finite reward, an
         observation outside the space) raises the validators' errors before the table is touched.
         Without a callback (``callback=None``, no progress bar) SB3's per-step callback calls are
@@ -410,7 +411,7 @@ class TabularAlgorithm(BaseAlgorithm):
         loop_actions, all_continuing = loop.actions, np.zeros(n_envs, dtype=np.int8)
         # the discounted run of rewards of each env's episode (the optimistic start); with one env a float
         runs, run, gamma, discounted_run = self._reward_runs, float(self._reward_runs[0]), self.gamma, scale_free.discounted_run
-        act_envs, step_for_rewards = compiled_act_batch(type(self), loop), {}  # step entry per reward dtype
+        act_envs, step_for_rewards = compiled_act_batch(self.act_function, loop), {}  # step entry per reward dtype
         reward_dtype = step_envs = None
         progress = self._current_progress_remaining
         self.policy.temperature = self._temperature_at(progress)
@@ -447,7 +448,8 @@ class TabularAlgorithm(BaseAlgorithm):
                 reward_dtype = rewards.dtype
                 if reward_dtype not in step_for_rewards:
                     step_for_rewards[reward_dtype] = compiled_step_batch(
-                        type(self), loop, rewards, outcomes, next_states, new_states
+                        self.step_function, trace_active_pairs if self.uses_traces else no_active_pairs,
+                        loop, rewards, outcomes, next_states, new_states,
                     )
                 step_envs = step_for_rewards[reward_dtype]
             if optimistic:
@@ -463,7 +465,8 @@ class TabularAlgorithm(BaseAlgorithm):
                 if best > self._best_run and math.isfinite(best):  # a non-finite reward is refused below
                     self._raise_optimistic_bound(table, best)
             beta = constant_beta if constant_beta is not None else float(self.lr_schedule(self._current_progress_remaining))
-            updates = step_envs(loop, rewards, outcomes, next_states, new_states, beta)
+            updates = step_envs(loop, rewards, outcomes, next_states, new_states, beta,
+                                self.policy.temperature, self.policy.epsilon)
             if updates == INVALID_STEP:
                 check_rewards(rewards, self.num_timesteps, name)
                 encoder.to_index(new_obs)

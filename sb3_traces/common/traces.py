@@ -81,6 +81,8 @@ def index_geometry(n_pairs, capacity):
     Fibonacci hashing (the top bits of ``pair * 2^64 / golden ratio``)."""
     n_cells, bits = 2, 1
     while n_cells < 2 * capacity:
+        if bits == 62:  # 2^62 cells: no machine holds them (and the doubling would overflow)
+            raise MemoryError("trace set: an index of more than 2^62 cells was asked for")
         n_cells *= 2
         bits += 1
     if n_pairs <= n_cells:
@@ -251,11 +253,15 @@ def _find_cell(tr, e, pair):
     env = tr.envs[e]
     mask = tr.cells.shape[1] - 1
     cell = ((pair * env.hash_multiplier) >> env.hash_shift) & mask
-    while True:
+    for _ in range(mask + 1):  # at most every cell once: the index keeps half its cells empty
         k = tr.cells[e, cell]
         if k == 0 or tr.slots[e, k - 1].pair == pair:
             return cell
         cell = (cell + 1) & mask
+    raise RuntimeError(
+        "trace index corrupt: every cell is taken and none holds the pair (the index is sized to stay "
+        "at least half empty; the trace set was modified outside common/traces.py)"
+    )
 
 
 @numba.njit(cache=True, _nrt=False)

@@ -29,6 +29,6 @@ def c_trace_rule(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
 
 
 @numba.njit(cache=True, _nrt=False)
-def c_trace_step(q, traces, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
+def c_trace_step(q, traces, e, s, a, is_policy, r, outcome, s_next, beta, gamma, behaviour):
     """``CTrace.step_function``: :func:`c_trace_rule` on the trace set, with room for the visit."""
     return c_trace_rule(q, T.trace_arrays_with_room(traces, e), e, s, a, is_policy, r, outcome, s_next, beta, gamma)

@@ -243,6 +243,11 @@ class HexapodSerialEnv(gym.Env):
                             ("board_serial_timeout", board_serial_timeout)):
             if not np.isfinite(value) or value < 0:
                 raise ValueError(f"{name} must be finite and >= 0 seconds, got {value}")
+        if control_period == 0:
+            raise ValueError(
+                "control_period must be > 0 seconds (the simulator's servo and ground parameters are set per "
+                f"control period), got 0; the paper's robot steps every {CONTROL_PERIOD_S} s"
+            )
         if protocol == "maestro" and board_serial_timeout > 0:
             pause = max(control_period, reset_duration / max(int(reset_steps), 1))
             if pause >= board_serial_timeout:
@@ -261,7 +266,7 @@ class HexapodSerialEnv(gym.Env):
         self.observation_space, self.action_space = reference.observation_space, reference.action_space
         self.continuous_observation = reference.continuous_observation
         self.lateral_penalty, self.reward_scale = reference.lateral_penalty, reference.reward_scale
-        self.params = hexapod_params(**{**(params or {}), "control_period": control_period or CONTROL_PERIOD_S})
+        self.params = hexapod_params(**{**(params or {}), "control_period": control_period})
 
         self.port_url, self.protocol, self.baudrate, self.mouse_baudrate = port, protocol, baudrate, mouse_baudrate
         if calibration is None:

@@ -16,20 +16,21 @@ from stable_baselines3.common.policies import BasePolicy
 
 from sb3_traces.common.action_selection import BOLTZMANN, GREEDY
 from sb3_traces.common.observation import TabularObservation, check_action_space
-from sb3_traces.runner.specialise import bind_learner, unbound_learner
+from sb3_traces.compiled.binding import bind
 
 
-learner_act = unbound_learner  # bound per act function by bind_learner
+def act_rows(learner_act):
+    """The loop ``actions[i], policy_flags[i] = learner_act(table, states[i], ...)`` for every row
+    ``i``, compiled per act function by ``bind`` (cached on disk).
 
-
-def act_batch(table, states, mode, temperature, epsilon, uniforms, actions, policy_flags):
-    """``actions[i], policy_flags[i] = act_function(table, states[i], ...)`` for every row ``i``.
-
-    Written once against the global ``learner_act`` and compiled per act function by
-    ``bind_learner`` (cached on disk): the policy's ``act`` and the ``learn()`` loop both use it.
+    :param learner_act: the policy class's compiled ``act_function``
     """
-    for i in range(states.shape[0]):
-        actions[i], policy_flags[i] = learner_act(table, states[i], mode, temperature, epsilon, uniforms[i])
+
+    def act_each(table, states, mode, temperature, epsilon, uniforms, actions, policy_flags):
+        for i in range(states.shape[0]):
+            actions[i], policy_flags[i] = learner_act(table, states[i], mode, temperature, epsilon, uniforms[i])
+
+    return act_each
 
 
 class TablePolicy(BasePolicy):
@@ -85,7 +86,7 @@ class TablePolicy(BasePolicy):
         flags = np.empty(states.shape[0], dtype=np.bool_)
         if uniforms is None:
             uniforms = self.rng.random(states.shape[0])
-        act = bind_learner(act_batch, None, type(self).act_function)
+        act = bind(act_rows, learner_act=type(self).act_function)
         act(self.learning_table, states, mode, self.temperature, self.epsilon, uniforms, actions, flags)
         return actions, flags
 

@@ -27,6 +27,6 @@ def p_trace_rule(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
 
 
 @numba.njit(cache=True, _nrt=False)
-def p_trace_step(q, traces, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
+def p_trace_step(q, traces, e, s, a, is_policy, r, outcome, s_next, beta, gamma, behaviour):
     """``PTrace.step_function``: :func:`p_trace_rule` on the trace set, with room for the visit."""
     return p_trace_rule(q, T.trace_arrays_with_room(traces, e), e, s, a, is_policy, r, outcome, s_next, beta, gamma)

@@ -61,7 +61,7 @@ def allocate_q_lambda_state(n_envs: int, n_states: int, n_actions: int, lam: flo
 
 
 @numba.njit(cache=True, _nrt=False)
-def q_lambda_step(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
+def q_lambda_step(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma, behaviour):
     """One environment step of Watkins' or Peng's Q(lambda) in env ``e`` (variant from the state).
 
     Returns the number of table entries updated.

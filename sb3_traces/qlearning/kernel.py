@@ -19,7 +19,7 @@ def q_learning_update(q, s, a, r, outcome, s_next, beta, gamma):
 
 
 @numba.njit(cache=True, _nrt=False)
-def q_learning_step(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
+def q_learning_step(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma, behaviour):
     """One environment step of 1-step Q-learning (no traces: ``tr`` is unused). Returns updates made."""
     q_learning_update(q, s, a, r, outcome, s_next, beta, gamma)
     return 1

@@ -27,6 +27,6 @@ def q_trace_rule(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
 
 
 @numba.njit(cache=True, _nrt=False)
-def q_trace_step(q, traces, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
+def q_trace_step(q, traces, e, s, a, is_policy, r, outcome, s_next, beta, gamma, behaviour):
     """``QTrace.step_function``: :func:`q_trace_rule` on the trace set, with room for the visit."""
     return q_trace_rule(q, T.trace_arrays_with_room(traces, e), e, s, a, is_policy, r, outcome, s_next, beta, gamma)

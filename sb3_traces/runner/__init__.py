@@ -12,15 +12,15 @@ Contract (the experiments code against it):
 - ``run_nonmarkov(algorithm, seed, trials=10_000, learning_rate=0.5, gamma=None, temperature=1.0)
   -> NonMarkovRun`` with the payoff of every trial (``mean_payoff``: the paper's Table 1 metric).
 - No hexapod runner: at the paper's scale (5000 steps a run) the SB3 ``learn()`` path is fast enough.
-- ``bind_learner(loop, step_function, act_function)`` compiles a new loop for any learner.
+- A new loop for any learner: write a loop factory and bind the learner into it with
+  ``sb3_traces.compiled.binding.bind`` (as ``cartpole.py`` and ``nonmarkov.py`` do).
 
 ``algorithm`` is a name of ``sb3_traces.ALGOS`` or a tabular class. The loops are generic over
 the learner: they call the class's compiled ``step_function`` and ``act_function`` (bound at
-compile time, see ``specialise.py``) on the table and learner state that the class itself
-allocates. Same seed, same draws, same table as the SB3 ``learn()`` path.
+compile time, ``sb3_traces/compiled/binding.py``) on the table and learner state that the class
+itself allocates. Same seed, same draws, same table as the SB3 ``learn()`` path.
 
-Names are imported on first use, so ``sb3_traces.runner.specialise`` (used by the SB3 path)
-loads without the domains.
+Names are imported on first use, so importing one domain's runner loads nothing of the other.
 """
 
 from __future__ import annotations
@@ -37,7 +37,6 @@ _EXPORTS = {
     "LearnerSetup": "sb3_traces.runner.learner",
     "make_learner": "sb3_traces.runner.learner",
     "resolve_algorithm": "sb3_traces.runner.learner",
-    "bind_learner": "sb3_traces.runner.specialise",
 }
 
 __all__ = sorted(_EXPORTS)

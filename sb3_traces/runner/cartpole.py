@@ -29,6 +29,8 @@ import numpy as np
 
 from sb3_traces.common.action_selection import GREEDY
 from sb3_traces.common.traces import CONTINUING, TERMINATED, TRUNCATED
+from sb3_traces.compiled.behaviour import Behaviour
+from sb3_traces.compiled.binding import bind
 from sb3_traces.envs.cartpole.boxes import cartpole_box_unchecked
 from sb3_traces.envs.cartpole.dynamics import (
     NOISE_DRAWS_PER_STEP,
@@ -41,10 +43,6 @@ from sb3_traces.envs.cartpole.dynamics import (
 )
 from sb3_traces.envs.cartpole.env import MAX_EPISODE_STEPS, RANDOM_START_HALF_WIDTH
 from sb3_traces.runner.learner import copy_table, make_learner, resolve_algorithm
-from sb3_traces.runner.specialise import bind_learner, unbound_learner
-
-learner_step = unbound_learner
-learner_act = unbound_learner
 
 CARTPOLE_ENV_ID = "NoisyCartPoleBoxes-v0"
 #: reward modes of ``NoisyCartPoleEnv`` (its ``reward_mode``)
@@ -85,74 +83,85 @@ def cartpole_env_step(state, action, params, env_rng, noise, observed):
     return cartpole_box_unchecked(observed), failed
 
 
-def _cartpole_learning_loop(
-    table, learner_state, params, random_start, reward_mode, mode, temperature, epsilon, beta, gamma,
-    max_episode_steps, criterion, max_trials, max_total_steps, learner_rng, env_rng, trial_lengths,
-):
-    """Learn until one trial lasts ``criterion`` steps, ``max_trials`` trials or ``max_total_steps``.
+def cartpole_learning_loop(learner_step, learner_act):
+    """The learning run's loop for one learner (its compiled ``step_function`` and ``act_function``)."""
 
-    Returns ``(criterion_trial or -1, total_steps, trials, updates, non_policy_actions, stop)``
-    with ``stop`` the index in ``STOP_CAUSES`` of what ended the run; ``trial_lengths[i]`` is the
-    length of trial ``i``.
-    """
-    state, noise, observed = np.zeros(4), np.zeros(NOISE_DRAWS_PER_STEP), np.zeros(4)
-    s = cartpole_reset(env_rng, random_start, params, state, noise, observed)
-    steps = 0
-    trials = 0
-    updates = 0
-    non_policy = 0
-    criterion_trial = -1
-    stop = _MAX_TOTAL_STEPS
-    t = 0
-    while steps < max_total_steps:
-        a, is_policy = learner_act(table, s, mode, temperature, epsilon, learner_rng.random())
-        if not is_policy:
-            non_policy += 1
-        s_next, failed = cartpole_env_step(state, a, params, env_rng, noise, observed)
-        t += 1
-        steps += 1
-        r = 1.0 if reward_mode == SURVIVAL else (-1.0 if failed else 0.0)
-        outcome = CONTINUING
-        if failed:
-            outcome = TERMINATED
-        elif t >= max_episode_steps:
-            outcome = TRUNCATED
-        updates += learner_step(table, learner_state, 0, s, a, is_policy, r, outcome, s_next, beta, gamma)
-        s = s_next
-        if outcome != CONTINUING or t >= criterion:
-            trial_lengths[trials] = t
-            trials += 1
-            if t >= criterion:
-                criterion_trial = trials
-                stop = _CRITERION
-                break
-            if trials >= max_trials:
-                stop = _MAX_TRIALS
-                break
-            s = cartpole_reset(env_rng, random_start, params, state, noise, observed)
-            t = 0
-    return criterion_trial, steps, trials, updates, non_policy, stop
+    def learn_until_criterion(
+        table, learner_state, params, random_start, reward_mode, mode, temperature, epsilon, beta, gamma,
+        max_episode_steps, criterion, max_trials, max_total_steps, learner_rng, env_rng, trial_lengths,
+    ):
+        """Learn until one trial lasts ``criterion`` steps, ``max_trials`` trials or ``max_total_steps``.
 
-
-def _cartpole_frozen_loop(table, params, restarts, criterion, env_rng, balanced_steps):
-    """Greedy policy, no learning: ``restarts`` trials from random small starts (+-0.05) of at most
-    ``criterion`` steps; ``balanced_steps[i]`` = steps trial ``i`` lasted. Returns how many lasted
-    ``criterion`` steps."""
-    state, noise, observed = np.zeros(4), np.zeros(NOISE_DRAWS_PER_STEP), np.zeros(4)
-    score = 0
-    for i in range(restarts):
-        s = cartpole_reset(env_rng, True, params, state, noise, observed)
+        Returns ``(criterion_trial or -1, total_steps, trials, updates, non_policy_actions, stop)``
+        with ``stop`` the index in ``STOP_CAUSES`` of what ended the run; ``trial_lengths[i]`` is the
+        length of trial ``i``.
+        """
+        behaviour = Behaviour(mode, temperature, epsilon)
+        state, noise, observed = np.zeros(4), np.zeros(NOISE_DRAWS_PER_STEP), np.zeros(4)
+        s = cartpole_reset(env_rng, random_start, params, state, noise, observed)
+        steps = 0
+        trials = 0
+        updates = 0
+        non_policy = 0
+        criterion_trial = -1
+        stop = _MAX_TOTAL_STEPS
         t = 0
-        while t < criterion:
-            a, _ = learner_act(table, s, GREEDY, 1.0, 0.0, 0.5)
-            s, failed = cartpole_env_step(state, a, params, env_rng, noise, observed)
+        while steps < max_total_steps:
+            a, is_policy = learner_act(table, s, mode, temperature, epsilon, learner_rng.random())
+            if not is_policy:
+                non_policy += 1
+            s_next, failed = cartpole_env_step(state, a, params, env_rng, noise, observed)
             t += 1
+            steps += 1
+            r = 1.0 if reward_mode == SURVIVAL else (-1.0 if failed else 0.0)
+            outcome = CONTINUING
             if failed:
-                break
-        balanced_steps[i] = t
-        if t >= criterion:
-            score += 1
-    return score
+                outcome = TERMINATED
+            elif t >= max_episode_steps:
+                outcome = TRUNCATED
+            updates += learner_step(table, learner_state, 0, s, a, is_policy, r, outcome, s_next, beta, gamma, behaviour)
+            s = s_next
+            if outcome != CONTINUING or t >= criterion:
+                trial_lengths[trials] = t
+                trials += 1
+                if t >= criterion:
+                    criterion_trial = trials
+                    stop = _CRITERION
+                    break
+                if trials >= max_trials:
+                    stop = _MAX_TRIALS
+                    break
+                s = cartpole_reset(env_rng, random_start, params, state, noise, observed)
+                t = 0
+        return criterion_trial, steps, trials, updates, non_policy, stop
+
+    return learn_until_criterion
+
+
+def cartpole_frozen_loop(learner_act):
+    """The robustness test's loop for one learner's compiled ``act_function`` (no learning)."""
+
+    def greedy_restarts(table, params, restarts, criterion, env_rng, balanced_steps):
+        """Greedy policy, no learning: ``restarts`` trials from random small starts (+-0.05) of at
+        most ``criterion`` steps; ``balanced_steps[i]`` = steps trial ``i`` lasted. Returns how many
+        lasted ``criterion`` steps."""
+        state, noise, observed = np.zeros(4), np.zeros(NOISE_DRAWS_PER_STEP), np.zeros(4)
+        score = 0
+        for i in range(restarts):
+            s = cartpole_reset(env_rng, True, params, state, noise, observed)
+            t = 0
+            while t < criterion:
+                a, _ = learner_act(table, s, GREEDY, 1.0, 0.0, 0.5)
+                s, failed = cartpole_env_step(state, a, params, env_rng, noise, observed)
+                t += 1
+                if failed:
+                    break
+            balanced_steps[i] = t
+            if t >= criterion:
+                score += 1
+        return score
+
+    return greedy_restarts
 
 
 @dataclass
@@ -286,11 +295,11 @@ def run_cartpole(
         algorithm, CARTPOLE_ENV_ID, seed, dict(env_kwargs, start_state=start_state),
         learning_rate=learning_rate, gamma=gamma, temperature=temperature, **algorithm_kwargs,
     )
-    loop = bind_learner(_cartpole_learning_loop, setup.step_function, setup.act_function)
+    loop = bind(cartpole_learning_loop, learner_step=setup.step_function, learner_act=setup.act_function)
     trial_lengths = np.zeros(int(max_trials), dtype=np.int64)
     criterion_trial, steps, trials, updates, non_policy, stop = loop(
         setup.table, setup.learner_state, params, start_state == "random", _REWARD_MODES[reward_mode],
-        setup.mode, setup.temperature, setup.epsilon, setup.beta, setup.gamma,
+        int(setup.mode), setup.temperature, setup.epsilon, setup.beta, setup.gamma,
         max_episode_steps, int(criterion), int(max_trials), int(max_total_steps),
         setup.learner_rng, np.random.default_rng(seed), trial_lengths,
     )
@@ -336,7 +345,7 @@ def cartpole_robustness(
     if restarts < 1 or criterion < 1:
         raise ValueError(f"restarts and criterion must be >= 1, got {restarts} and {criterion}")
     cls = resolve_algorithm(algorithm)
-    loop = bind_learner(_cartpole_frozen_loop, cls.step_function, cls.act_function)
+    loop = bind(cartpole_frozen_loop, learner_act=cls.act_function)
     _, params = _noise(noise_model, noise_level, sensor_noise, disturbance, disturbance_interval, disturbance_target)
     balanced = np.zeros(int(restarts), dtype=np.int64)
     return int(loop(copy_table(table), params, int(restarts), int(criterion), np.random.default_rng(seed), balanced))

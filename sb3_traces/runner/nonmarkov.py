@@ -18,39 +18,51 @@ from typing import Any
 import numpy as np
 
 from sb3_traces.common.traces import CONTINUING, TERMINATED
+from sb3_traces.compiled.behaviour import Behaviour
+from sb3_traces.compiled.binding import bind
 from sb3_traces.envs.nonmarkov import nonmarkov_step
 from sb3_traces.runner.learner import copy_table, make_learner
-from sb3_traces.runner.specialise import bind_learner, unbound_learner
-
-learner_step = unbound_learner
-learner_act = unbound_learner
 
 NONMARKOV_ENV_ID = "NonMarkov-v0"
+#: steps of every trial: A or B, then C or D, which ends it
+TRIAL_STEPS = 2
 
 
-def _nonmarkov_loop(table, learner_state, mode, temperature, epsilon, beta, gamma, learner_rng, env_rng, payoffs):
-    """Run ``payoffs.shape[0]`` trials; ``payoffs[i]`` = the reward sum of trial ``i``.
-    Returns ``(updates, non_policy_actions)``."""
-    updates = 0
-    non_policy = 0
-    for trial in range(payoffs.shape[0]):
-        s = env_rng.integers(0, 2)
-        previous = s
-        payoff = 0.0
-        terminated = False
-        while not terminated:
-            a, is_policy = learner_act(table, s, mode, temperature, epsilon, learner_rng.random())
-            if not is_policy:
-                non_policy += 1
-            s_next, reward, terminated = nonmarkov_step(previous, s, a)
-            r = np.float64(np.float32(reward))  # SB3's VecEnvs hold rewards as float32 (-0.1 rounded)
+def nonmarkov_loop(learner_step, learner_act):
+    """The whole-run loop for one learner (its compiled ``step_function`` and ``act_function``)."""
+
+    def run_trials(table, learner_state, mode, temperature, epsilon, beta, gamma, learner_rng, env_rng, payoffs):
+        """Run ``payoffs.shape[0]`` trials; ``payoffs[i]`` = the reward sum of trial ``i``.
+        Returns ``(updates, non_policy_actions)``."""
+        behaviour = Behaviour(mode, temperature, epsilon)
+        updates = 0
+        non_policy = 0
+        for trial in range(payoffs.shape[0]):
+            s = env_rng.integers(0, 2)
             previous = s
-            outcome = TERMINATED if terminated else CONTINUING
-            updates += learner_step(table, learner_state, 0, s, a, is_policy, r, outcome, s_next, beta, gamma)
-            payoff += r
-            s = s_next
-        payoffs[trial] = payoff
-    return updates, non_policy
+            payoff = 0.0
+            terminated = False
+            for _ in range(TRIAL_STEPS):
+                a, is_policy = learner_act(table, s, mode, temperature, epsilon, learner_rng.random())
+                if not is_policy:
+                    non_policy += 1
+                s_next, reward, terminated = nonmarkov_step(previous, s, a)
+                r = np.float64(np.float32(reward))  # SB3's VecEnvs hold rewards as float32 (-0.1 rounded)
+                previous = s
+                outcome = TERMINATED if terminated else CONTINUING
+                updates += learner_step(
+                    table, learner_state, 0, s, a, is_policy, r, outcome, s_next, beta, gamma, behaviour
+                )
+                payoff += r
+                s = s_next
+                if terminated:
+                    break
+            if not terminated:
+                raise RuntimeError("a NonMarkov-v0 trial did not end after its two steps (nonmarkov_step changed?)")
+            payoffs[trial] = payoff
+        return updates, non_policy
+
+    return run_trials
 
 
 @dataclass
@@ -113,10 +125,10 @@ def run_nonmarkov(
         algorithm, NONMARKOV_ENV_ID, seed, learning_rate=learning_rate, gamma=gamma, temperature=temperature,
         **algorithm_kwargs,
     )
-    loop = bind_learner(_nonmarkov_loop, setup.step_function, setup.act_function)
+    loop = bind(nonmarkov_loop, learner_step=setup.step_function, learner_act=setup.act_function)
     payoffs = np.zeros(int(trials))
     updates, non_policy = loop(
-        setup.table, setup.learner_state, setup.mode, setup.temperature, setup.epsilon, setup.beta, setup.gamma,
+        setup.table, setup.learner_state, int(setup.mode), setup.temperature, setup.epsilon, setup.beta, setup.gamma,
         setup.learner_rng, np.random.default_rng(seed), payoffs,
     )
     settings = dict(learning_rate=setup.beta, gamma=setup.gamma, temperature=setup.temperature, trials=int(trials))

@@ -80,7 +80,7 @@ def sarsa_transition_update(q, tr, e, s, a, r, outcome, s_next, a_next, beta, ga
 
 
 @numba.njit(cache=True, _nrt=False)
-def sarsa_lambda_step(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
+def sarsa_lambda_step(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma, behaviour):
     """One environment step of SARSA(lambda) in env ``e`` (``is_policy`` is unused: SARSA learns the
     values of the policy it follows). Returns the number of table entries updated."""
     updates = 0

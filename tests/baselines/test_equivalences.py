@@ -21,6 +21,9 @@ from sb3_traces.q_lambda.kernel import PENG, WATKINS, allocate_q_lambda_state, q
 from sb3_traces.sarsa_lambda.kernel import allocate_sarsa_lambda_state, sarsa_lambda_step
 from tests.baselines import reference
 from tests.core.tiny_envs import RecordSteps
+from sb3_traces.compiled.behaviour import Behaviour
+
+BEHAVIOUR = Behaviour(0, 1.0, 0.0)  # the rules under test ignore the behaviour policy
 
 N_STATES, N_ACTIONS, ALPHA, GAMMA = 4, 3, 0.3, 0.9
 
@@ -59,7 +62,7 @@ def play(step_function, state, q, episodes, rng):
             s = step[0]
             a = first_greedy(q[s]) if rng.random() < 0.6 else int(rng.integers(N_ACTIONS))
             step[1], step[2] = a, a == first_greedy(q[s])
-            step_function(q, state, 0, s, a, step[2], step[3], step[4], step[5], ALPHA, GAMMA)
+            step_function(q, state, 0, s, a, step[2], step[3], step[4], step[5], ALPHA, GAMMA, BEHAVIOUR)
     return q
 
 
@@ -113,7 +116,7 @@ def test_watkins_zeroes_its_traces_exactly_at_non_greedy_actions():
         a = first_greedy(q[s]) if rng.random() < 0.6 else int(rng.integers(N_ACTIONS))
         greedy = a == first_greedy(q[s])
         before = state.trace[0].copy()
-        q_lambda_step(q, state, 0, s, a, greedy, float(rng.normal()), CONTINUING, int(rng.integers(N_STATES)), ALPHA, GAMMA)
+        q_lambda_step(q, state, 0, s, a, greedy, float(rng.normal()), CONTINUING, int(rng.integers(N_STATES)), ALPHA, GAMMA, BEHAVIOUR)
         expected = before * GAMMA * lam if greedy else np.zeros_like(before)
         expected[s * N_ACTIONS + a] += 1.0
         np.testing.assert_allclose(state.trace[0], expected, rtol=1e-12)
@@ -196,7 +199,7 @@ def test_sammut_law_boxes_equals_its_description(trials, dk):
         episode = [(s, a, True, 0.0, CONTINUING, steps[t + 1][0]) for t, (s, a) in enumerate(steps[:-1])]
         episode.append((*steps[-1], True, -1.0 if failed else 0.0, outcome, 0))
         for step in episode:
-            sammut_law_step(table, tr, 0, *step, ALPHA, GAMMA)
+            sammut_law_step(table, tr, 0, *step, ALPHA, GAMMA, BEHAVIOUR)
         episodes.append(episode)
     life, usage, totals = reference.sammut_law_boxes(life0.copy(), usage0.copy(), np.array([3.0, 1.0]), episodes, dk)
     np.testing.assert_allclose(table.life, life, rtol=1e-12, atol=1e-12)

@@ -18,6 +18,9 @@ from sb3_traces.policies.actor_critic_table import ActorCriticTable, actor_criti
 from sb3_traces.policies.boxes_table import BoxesTable, boxes_act, boxes_value
 from sb3_traces.q_lambda.kernel import PENG, WATKINS, allocate_q_lambda_state, q_lambda_step
 from sb3_traces.sarsa_lambda.kernel import allocate_sarsa_lambda_state, sarsa_lambda_step
+from sb3_traces.compiled.behaviour import Behaviour
+
+BEHAVIOUR = Behaviour(0, 1.0, 0.0)  # the rules under test ignore the behaviour policy
 
 ALPHA, GAMMA, LAMBDA = 0.5, 0.9, 0.8  # gamma * lambda = 0.72
 
@@ -41,11 +44,11 @@ def test_sarsa_lambda_by_hand(replacing, clearing, q00):
     """
     q = start_q()
     tr = allocate_sarsa_lambda_state(1, 2, 2, LAMBDA, replacing, clearing)
-    sarsa_lambda_step(q, tr, 0, 0, 0, True, 1.0, CONTINUING, 1, ALPHA, GAMMA)
+    sarsa_lambda_step(q, tr, 0, 0, 0, True, 1.0, CONTINUING, 1, ALPHA, GAMMA, BEHAVIOUR)
     np.testing.assert_array_equal(q, start_q())  # the update waits for a'
-    sarsa_lambda_step(q, tr, 0, 1, 1, True, 0.0, CONTINUING, 0, ALPHA, GAMMA)
+    sarsa_lambda_step(q, tr, 0, 1, 1, True, 0.0, CONTINUING, 0, ALPHA, GAMMA, BEHAVIOUR)
     assert q[0, 0] == pytest.approx(1.9, abs=1e-12)
-    sarsa_lambda_step(q, tr, 0, 0, 1, True, 2.0, TERMINATED, 1, ALPHA, GAMMA)
+    sarsa_lambda_step(q, tr, 0, 0, 1, True, 2.0, TERMINATED, 1, ALPHA, GAMMA, BEHAVIOUR)
     np.testing.assert_allclose(q, [[q00, 1.0], [0.5, 1.72]], atol=1e-12)
     assert tr.n_active[0] == 0 and not tr.pending[0] and not tr.trace.any()
 
@@ -54,7 +57,7 @@ def test_sarsa_truncation_bootstraps_from_the_greedy_value():
     """Truncated after (1,0) r=0 at s' = 1: y = 0 + 0.9 * max(0.5, 2) = 1.8, Q(1,0) = 0.5*0.5 + 0.9."""
     q = start_q()
     tr = allocate_sarsa_lambda_state(1, 2, 2, LAMBDA, False, False)
-    sarsa_lambda_step(q, tr, 0, 1, 0, True, 0.0, TRUNCATED, 1, ALPHA, GAMMA)
+    sarsa_lambda_step(q, tr, 0, 1, 0, True, 0.0, TRUNCATED, 1, ALPHA, GAMMA, BEHAVIOUR)
     assert q[1, 0] == pytest.approx(1.15, abs=1e-12)
     assert not tr.pending[0]
 
@@ -71,7 +74,7 @@ def run_q_lambda(variant):
     q = start_q()
     tr = allocate_q_lambda_state(1, 2, 2, LAMBDA, variant)
     for step in TRAJECTORY:
-        q_lambda_step(q, tr, 0, *step, ALPHA, GAMMA)
+        q_lambda_step(q, tr, 0, *step, ALPHA, GAMMA, BEHAVIOUR)
     return q, tr
 
 
@@ -104,13 +107,13 @@ def test_ahc_by_hand():
     """
     table = ActorCriticTable(np.zeros((2, 1)), np.zeros(2))
     tr = allocate_ahc_state(1, 2, 1, actor_learning_rate=10.0, actor_decay=0.9, critic_decay=0.8)
-    ahc_step(table, tr, 0, 0, 1, True, 0.0, CONTINUING, 1, 0.5, 0.95)
+    ahc_step(table, tr, 0, 0, 1, True, 0.0, CONTINUING, 1, 0.5, 0.95, BEHAVIOUR)
     assert tr.actor_trace[0, 0, 0] == pytest.approx(0.045) and tr.critic_trace[0, 0] == pytest.approx(0.16)
-    ahc_step(table, tr, 0, 1, 0, True, -1.0, TERMINATED, 1, 0.5, 0.95)
+    ahc_step(table, tr, 0, 1, 0, True, -1.0, TERMINATED, 1, 0.5, 0.95, BEHAVIOUR)
     np.testing.assert_allclose(table.w[:, 0], [-0.45, 0.5], atol=1e-12)
     np.testing.assert_allclose(table.v, [-0.08, -0.1], atol=1e-12)
     assert tr.n_active[0] == 0 and not tr.actor_trace.any() and not tr.critic_trace.any()
-    ahc_step(table, tr, 0, 0, 0, True, 0.0, CONTINUING, 1, 0.5, 0.95)
+    ahc_step(table, tr, 0, 0, 0, True, 0.0, CONTINUING, 1, 0.5, 0.95, BEHAVIOUR)
     np.testing.assert_allclose(table.w[:, 0], [-0.4425, 0.5], atol=1e-12)
     np.testing.assert_allclose(table.v, [-0.0815, -0.1], atol=1e-12)
 
@@ -130,7 +133,7 @@ def test_ahc_softmax_traces_with_three_actions():
     """e[s, b] += (1 - lambda_w)(1[b = y] - 1/3); at failure rhat = -1 moves w by -alpha e."""
     table = ActorCriticTable(np.zeros((1, 3)), np.zeros(1))
     tr = allocate_ahc_state(1, 1, 3, actor_learning_rate=3.0, actor_decay=0.5, critic_decay=0.5)
-    ahc_step(table, tr, 0, 0, 2, True, -1.0, TERMINATED, 0, 0.5, 0.95)
+    ahc_step(table, tr, 0, 0, 2, True, -1.0, TERMINATED, 0, 0.5, 0.95, BEHAVIOUR)
     np.testing.assert_allclose(table.w[0], [0.5, 0.5, -1.0], atol=1e-12)  # -3 * 0.5 * (-1/3, -1/3, 2/3)
 
 
@@ -142,7 +145,7 @@ def test_ahc_truncation_bootstraps_from_the_final_observation():
     -0.4): w[0] = 10 * 0.55 * 0.05 = 0.275, v[0] = 0.4 + 0.5 * 0.55 * 0.2 = 0.455; traces zeroed."""
     table = ActorCriticTable(np.zeros((2, 1)), np.array([0.4, 1.0]))
     tr = allocate_ahc_state(1, 2, 1, actor_learning_rate=10.0, actor_decay=0.9, critic_decay=0.8)
-    ahc_step(table, tr, 0, 0, 1, True, 0.0, TRUNCATED, 1, 0.5, 0.95)
+    ahc_step(table, tr, 0, 0, 1, True, 0.0, TRUNCATED, 1, 0.5, 0.95, BEHAVIOUR)
     np.testing.assert_allclose(table.w[:, 0], [0.275, 0.0], atol=1e-12)
     np.testing.assert_allclose(table.v, [0.455, 1.0], atol=1e-12)
     assert tr.n_active[0] == 0 and not tr.actor_trace.any() and not tr.critic_trace.any()
@@ -164,7 +167,7 @@ def test_boxes_by_hand():
     tr = allocate_boxes_state(1, 4)
     trial = [(0, 0, 0.0, CONTINUING, 0), (0, 0, 0.0, CONTINUING, 1), (1, 1, 0.0, CONTINUING, 0), (0, 0, -1.0, TERMINATED, 0)]
     for s, a, r, outcome, s_next in trial:
-        boxes_step(table, tr, 0, s, a, True, r, outcome, s_next, 0.5, 0.9)
+        boxes_step(table, tr, 0, s, a, True, r, outcome, s_next, 0.5, 0.9, BEHAVIOUR)
     np.testing.assert_array_equal(table.life, [[5.0, 0.0], [0.0, 2.0]])
     np.testing.assert_array_equal(table.usage, [[2.0, 0.0], [0.0, 1.0]])
     np.testing.assert_array_equal(table.totals, [4.0, 1.0])
@@ -173,7 +176,7 @@ def test_boxes_by_hand():
     assert boxes_act(table, 0, BOLTZMANN, 1.0, 0.0, 0.3) == (1, True)
     assert boxes_act(table, 1, BOLTZMANN, 1.0, 0.0, 0.3) == (0, True)
     for s, a, r, outcome, s_next in [(1, 0, 0.0, CONTINUING, 1), (1, 0, -1.0, TERMINATED, 0)]:
-        boxes_step(table, tr, 0, s, a, True, r, outcome, s_next, 0.5, 0.9)
+        boxes_step(table, tr, 0, s, a, True, r, outcome, s_next, 0.5, 0.9, BEHAVIOUR)
     np.testing.assert_array_equal(table.life, [[2.5, 0.0], [2.0, 1.0]])
     np.testing.assert_array_equal(table.usage, [[1.0, 0.0], [1.0, 0.5]])
     np.testing.assert_array_equal(table.totals, [4.0, 1.5])
@@ -184,11 +187,11 @@ def test_boxes_truncated_trial_is_not_a_failure():
     """A trial cut by a time limit changes no statistic; the next trial starts a fresh record."""
     table = boxes_table()
     tr = allocate_boxes_state(1, 4)
-    boxes_step(table, tr, 0, 0, 1, True, 0.0, CONTINUING, 1, 0.5, 0.9)
-    boxes_step(table, tr, 0, 1, 1, True, 0.0, TRUNCATED, 0, 0.5, 0.9)
+    boxes_step(table, tr, 0, 0, 1, True, 0.0, CONTINUING, 1, 0.5, 0.9, BEHAVIOUR)
+    boxes_step(table, tr, 0, 1, 1, True, 0.0, TRUNCATED, 0, 0.5, 0.9, BEHAVIOUR)
     assert not table.life.any() and not table.usage.any() and not table.totals.any()
     assert tr.n_active[0] == 0 and tr.clock[0] == 0 and not tr.n_decisions.any()
-    boxes_step(table, tr, 0, 1, 0, True, -1.0, TERMINATED, 0, 0.5, 0.9)
+    boxes_step(table, tr, 0, 1, 0, True, -1.0, TERMINATED, 0, 0.5, 0.9, BEHAVIOUR)
     np.testing.assert_array_equal(table.life, [[0.0, 0.0], [1.0, 0.0]])
 
 
@@ -211,12 +214,12 @@ def test_a_box_decides_once_per_entry(step_function, allocate):
     first = boxes_act(table, 0, BOLTZMANN, 1.0, 0.0, 0.9)[0]
     assert first == 1
     for u in (0.1, 0.4, 0.0):  # still in box 0: the same action, not the draw's
-        step_function(table, tr, 0, 0, first, True, 0.0, CONTINUING, 0, 0.5, 0.9)
+        step_function(table, tr, 0, 0, first, True, 0.0, CONTINUING, 0, 0.5, 0.9, BEHAVIOUR)
         assert boxes_act(table, 0, BOLTZMANN, 1.0, 0.0, u)[0] == first
-    step_function(table, tr, 0, 0, first, True, 0.0, CONTINUING, 1, 0.5, 0.9)  # leaves box 0
+    step_function(table, tr, 0, 0, first, True, 0.0, CONTINUING, 1, 0.5, 0.9, BEHAVIOUR)  # leaves box 0
     assert boxes_act(table, 0, BOLTZMANN, 1.0, 0.0, 0.1)[0] == 0  # a new entry: a new draw
     assert boxes_act(table, 1, BOLTZMANN, 1.0, 0.0, 0.2)[0] == 0
-    step_function(table, tr, 0, 1, 0, True, 0.0, TRUNCATED, 1, 0.5, 0.9)  # the trial ends in box 1
+    step_function(table, tr, 0, 1, 0, True, 0.0, TRUNCATED, 1, 0.5, 0.9, BEHAVIOUR)  # the trial ends in box 1
     assert boxes_act(table, 1, BOLTZMANN, 1.0, 0.0, 0.7)[0] == 1
     assert boxes_act(table, 0, GREEDY, 1.0, 0.0, 0.9)[0] == 0  # GREEDY ignores the held tie-break
 
@@ -257,7 +260,7 @@ def test_boxes_sammut_law_by_hand():
     table.life[2], table.usage[2] = [4.0, 2.0], [2.0, 1.0]
     tr = allocate_sammut_law_state(1, 3, 2)
     trial = [(0, 0, 0.0, CONTINUING, 0), (0, 0, 0.0, CONTINUING, 1), (1, 1, 0.0, CONTINUING, 0), (0, 0, -1.0, TERMINATED, 0)]
-    updates = [sammut_law_step(table, tr, 0, s, a, True, r, outcome, s_next, 0.5, 0.9) for s, a, r, outcome, s_next in trial]
+    updates = [sammut_law_step(table, tr, 0, s, a, True, r, outcome, s_next, 0.5, 0.9, BEHAVIOUR) for s, a, r, outcome, s_next in trial]
     assert updates == [0, 0, 0, 2]
     np.testing.assert_array_equal(table.life, [[9.0, 3.0], [0.0, 2.0], [4.0, 2.0]])
     np.testing.assert_array_equal(table.usage, [[3.5, 1.5], [0.0, 1.0], [2.0, 1.0]])
@@ -267,7 +270,7 @@ def test_boxes_sammut_law_by_hand():
     assert boxes_act(table, 0, BOLTZMANN, 1.0, 0.0, 0.0) == (1, True)
     assert tr.n_active[0] == 0 and tr.clock[0] == 0 and not tr.n_decisions.any() and not tr.box_forgot.any()
     for s, a, r, outcome, s_next in [(1, 0, 0.0, CONTINUING, 1), (1, 1, -1.0, TERMINATED, 0)]:
-        sammut_law_step(table, tr, 0, s, a, True, r, outcome, s_next, 0.5, 0.9)
+        sammut_law_step(table, tr, 0, s, a, True, r, outcome, s_next, 0.5, 0.9, BEHAVIOUR)
     np.testing.assert_array_equal(table.life, [[9.0, 3.0], [2.0, 2.0], [4.0, 2.0]])
     np.testing.assert_array_equal(table.usage, [[3.5, 1.5], [1.0, 1.5], [2.0, 1.0]])
     np.testing.assert_array_equal(table.totals, [4.0, 1.5])
@@ -276,9 +279,9 @@ def test_boxes_sammut_law_by_hand():
 def test_boxes_sammut_law_truncated_trial_is_not_a_failure():
     table = boxes_table()
     tr = allocate_sammut_law_state(1, 2, 2)
-    sammut_law_step(table, tr, 0, 0, 1, True, 0.0, CONTINUING, 1, 0.5, 0.9)
-    sammut_law_step(table, tr, 0, 1, 1, True, 0.0, TRUNCATED, 0, 0.5, 0.9)
+    sammut_law_step(table, tr, 0, 0, 1, True, 0.0, CONTINUING, 1, 0.5, 0.9, BEHAVIOUR)
+    sammut_law_step(table, tr, 0, 1, 1, True, 0.0, TRUNCATED, 0, 0.5, 0.9, BEHAVIOUR)
     assert not table.life.any() and not table.usage.any() and not table.totals.any()
     assert tr.n_active[0] == 0 and tr.clock[0] == 0 and not tr.n_decisions.any()
-    sammut_law_step(table, tr, 0, 1, 0, True, -1.0, TERMINATED, 0, 0.5, 0.9)
+    sammut_law_step(table, tr, 0, 1, 0, True, -1.0, TERMINATED, 0, 0.5, 0.9, BEHAVIOUR)
     np.testing.assert_array_equal(table.life, [[0.0, 0.0], [1.0, 0.0]])

@@ -19,6 +19,9 @@ from sb3_traces.policies import ActorCriticTablePolicy, BoxesTablePolicy
 from sb3_traces.policies.boxes_table import BoxesTable
 from tests.baselines import reference
 from tests.core.tiny_envs import RecordSteps
+from sb3_traces.compiled.behaviour import Behaviour
+
+BEHAVIOUR = Behaviour(0, 1.0, 0.0)  # the rules under test ignore the behaviour policy
 
 CARTPOLE = "NoisyCartPoleBoxes-v0"
 CONFIGS = {
@@ -136,7 +139,7 @@ def replayed(cls, kwargs, steps_per_env, n_states):
     beta = float(model.lr_schedule(1.0))
     for env_steps in zip(*steps_per_env):
         for e, (s, a, _, r, outcome, s_next) in enumerate(env_steps):
-            cls.step_function(table, state, e % n_states, s, a, True, r, outcome, s_next, beta, model.gamma)
+            cls.step_function(table, state, e % n_states, s, a, True, r, outcome, s_next, beta, model.gamma, BEHAVIOUR)
     return tables_of(model)
 
 
@@ -204,9 +207,9 @@ def test_boxes_refuses_varying_rewards_during_a_trial():
     table = BoxesTable(np.zeros((2, 2)), np.zeros((2, 2)), np.zeros(2), np.array([0.99, 20.0, 0.0, 1.0]),
                        np.full(2, -1, dtype=np.int64))
     state = allocate_boxes_state(1, 4)
-    boxes_step(table, state, 0, 0, 0, True, 0.0, CONTINUING, 1, 0.5, 0.9)
+    boxes_step(table, state, 0, 0, 0, True, 0.0, CONTINUING, 1, 0.5, 0.9, BEHAVIOUR)
     with pytest.raises(ValueError, match="rewards before the end of a trial vary"):
-        boxes_step(table, state, 0, 1, 0, True, 0.5, CONTINUING, 0, 0.5, 0.9)
+        boxes_step(table, state, 0, 1, 0, True, 0.5, CONTINUING, 0, 0.5, 0.9, BEHAVIOUR)
 
 
 def test_boxes_accepts_a_survival_reward_and_learns_from_trial_length():

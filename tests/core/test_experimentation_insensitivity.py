@@ -18,9 +18,9 @@ HEAVY_EXPLORATION = 20.0  # Boltzmann T >> |Q| differences: nearly uniform rando
 
 
 @numba.njit
-def every_visit_monte_carlo_step(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
+def every_visit_monte_carlo_step(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma, behaviour):
     """P-Trace with every action treated as a policy action: naive every-visit constant-alpha MC."""
-    return p_trace_step(q, tr, e, s, a, True, r, outcome, s_next, beta, gamma)
+    return p_trace_step(q, tr, e, s, a, True, r, outcome, s_next, beta, gamma, behaviour)
 
 
 class NaiveMonteCarlo(PTrace):

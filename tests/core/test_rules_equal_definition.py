@@ -23,6 +23,9 @@ from sb3_traces.ptrace.kernel import p_trace_step
 from sb3_traces.qlearning.kernel import q_learning_step
 from sb3_traces.qtrace.kernel import q_trace_step
 from tests.core.reference import CONTINUING, TERMINATED, TRUNCATED, ReferenceLearner
+from sb3_traces.compiled.behaviour import Behaviour
+
+BEHAVIOUR = Behaviour(0, 1.0, 0.0)  # the rules under test ignore the behaviour policy
 
 RULES = {"ptrace": p_trace_step, "ctrace": c_trace_step, "qtrace": q_trace_step, "qlearning": q_learning_step}
 #: values that make ties: most rows of a table start (and many stay) tied
@@ -95,8 +98,8 @@ def test_ctrace_bootstraps_from_the_state_of_the_non_policy_action():
     q = np.array([[0.0, 0.0], [3.0, 7.0]])
     traces = allocate_traces(1, q.size)
     beta, gamma = 0.5, 0.9
-    c_trace_step(q, traces, 0, 0, 0, True, 1.0, 0, 1, beta, gamma)  # (0,0) visited, r = 1
-    c_trace_step(q, traces, 0, 1, 0, False, 0.0, 0, 0, beta, gamma)  # non-policy action in state 1
+    c_trace_step(q, traces, 0, 0, 0, True, 1.0, 0, 1, beta, gamma, BEHAVIOUR)  # (0,0) visited, r = 1
+    c_trace_step(q, traces, 0, 1, 0, False, 0.0, 0, 0, beta, gamma, BEHAVIOUR)  # non-policy action in state 1
     # y(0,0) = 1 + 0.9 * max(3, 7) = 7.3;  Q = 0.5 * 0 + 0.5 * 7.3
     assert q[0, 0] == pytest.approx(3.65, abs=1e-12)
 
@@ -104,8 +107,8 @@ def test_ctrace_bootstraps_from_the_state_of_the_non_policy_action():
 def test_ptrace_drops_a_segment_cut_by_a_non_policy_action():
     q = np.zeros((2, 2))
     traces = allocate_traces(1, q.size)
-    p_trace_step(q, traces, 0, 0, 0, True, 1.0, 0, 1, 0.5, 0.9)
-    p_trace_step(q, traces, 0, 1, 1, False, 5.0, 1, 0, 0.5, 0.9)  # non-policy, then terminal
+    p_trace_step(q, traces, 0, 0, 0, True, 1.0, 0, 1, 0.5, 0.9, BEHAVIOUR)
+    p_trace_step(q, traces, 0, 1, 1, False, 5.0, 1, 0, 0.5, 0.9, BEHAVIOUR)  # non-policy, then terminal
     # (0,0)'s return is impure: no update; (1,1) starts a new segment and gets y = 5.
     assert q[0, 0] == 0.0 and q[1, 1] == pytest.approx(2.5)
 

@@ -19,6 +19,9 @@ from sb3_traces.common.traces import CONTINUING, TERMINATED, allocate_traces
 from sb3_traces.ctrace.kernel import c_trace_step
 from sb3_traces.envs.nonmarkov import nonmarkov_step
 from tests.deep.helpers import SpacesEnv, Step, fill, linear_tabular_model, q_table_of
+from sb3_traces.compiled.behaviour import Behaviour
+
+BEHAVIOUR = Behaviour(0, 1.0, 0.0)  # the rules under test ignore the behaviour policy
 
 GAMMA = 0.9
 REWARD_SCALE = 0.25
@@ -78,7 +81,7 @@ def test_tabular_ctrace_reaches_the_fixed_point(steps):
         beta = 0.1 / (1 + epoch / 5)
         for s in steps:
             outcome = TERMINATED if s.end else CONTINUING
-            c_trace_step(q, traces, 0, s.obs, s.action, s.policy, s.reward, outcome, s.next_obs, beta, GAMMA)
+            c_trace_step(q, traces, 0, s.obs, s.action, s.policy, s.reward, outcome, s.next_obs, beta, GAMMA, BEHAVIOUR)
     np.testing.assert_allclose(q, reference_fixed_point(steps), atol=TOLERANCE)
 
 

@@ -18,6 +18,9 @@ from sb3_traces.common.traces import CONTINUING, TERMINATED, TRUNCATED, allocate
 from sb3_traces.ctrace.kernel import c_trace_step
 from sb3_traces.ptrace.kernel import p_trace_step
 from tests.deep.helpers import SpacesEnv, Step, fill, linear_tabular_model
+from sb3_traces.compiled.behaviour import Behaviour
+
+BEHAVIOUR = Behaviour(0, 1.0, 0.0)  # the rules under test ignore the behaviour policy
 
 N_ACTIONS = 2
 
@@ -47,7 +50,7 @@ def tabular_targets(step_function, steps: list[Step], q0: np.ndarray, gamma: flo
     traces = allocate_traces(1, q.size)
     outcomes = {None: CONTINUING, "terminated": TERMINATED, "truncated": TRUNCATED}
     for s in steps:
-        step_function(q, traces, 0, s.obs, s.action, s.policy, s.reward, outcomes[s.end], s.next_obs, 1.0, gamma)
+        step_function(q, traces, 0, s.obs, s.action, s.policy, s.reward, outcomes[s.end], s.next_obs, 1.0, gamma, BEHAVIOUR)
     return q
 
 

@@ -180,7 +180,7 @@ def _emulated_port(env_id: str) -> dict:
     from sb3_traces.hardware.urlhandler.protocol_hexapod import plug
 
     plug("zoo-test", HexapodEmulator(time_scale=50.0, seed=0))
-    return {"port": "hexapod://zoo-test", "mouse": "hexapod://zoo-test/mouse", "control_period": 0.0}
+    return {"port": "hexapod://zoo-test", "mouse": "hexapod://zoo-test/mouse", "control_period": 0.001}
 
 
 def test_sampler_gives_constructor_keywords():

@@ -296,3 +296,11 @@ def test_an_evdev_mouse_feeds_the_reward(make_env):
     assert (info["forward_mickeys"], info["lateral_mickeys"], reward) == (7, 2, 6.0)
     env.close()
     assert device.closed
+
+
+def test_a_control_period_of_zero_is_refused_naming_the_fix():
+    """0 was accepted, and the simulator's parameters silently fell back to the 0.36 s period."""
+    from sb3_traces.hardware.serial_env import HexapodSerialEnv
+
+    with pytest.raises(ValueError, match=r"control_period must be > 0 seconds .* got 0"):
+        HexapodSerialEnv("hexapod://nowhere", mouse=None, control_period=0.0)

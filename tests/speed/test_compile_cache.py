@@ -2,7 +2,7 @@
 
 The workload (runner and SB3 path) runs in two fresh subprocesses; the second must report cache
 hits and not a single cache miss for any numba dispatcher of the package, including the runner
-loops and SB3 batches that ``bind_learner`` compiles per learner.
+loops and SB3 batches that ``bind`` compiles per learner.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ WORKLOAD = textwrap.dedent(
     import sb3_traces
     from sb3_traces import CTrace, QLearning
     from sb3_traces.runner import cartpole_robustness, run_cartpole
-    from sb3_traces.runner import specialise
+    from sb3_traces.compiled.binding import bound_loops
 
     run = run_cartpole("ctrace", seed=0, temperature=0.05, max_total_steps=500)
     cartpole_robustness(run, "ctrace", seed=1, restarts=2, criterion=50)
@@ -34,7 +34,7 @@ WORKLOAD = textwrap.dedent(
             for attr, value in vars(module).items():
                 if isinstance(value, CPUDispatcher):
                     dispatchers[f"{name}.{attr}"] = value
-    for key, value in specialise._compiled.items():
+    for value in bound_loops():
         dispatchers[value.py_func.__qualname__] = value
     hits = {name: sum(d.stats.cache_hits.values()) for name, d in dispatchers.items()}
     misses = {name: sum(d.stats.cache_misses.values()) for name, d in dispatchers.items()}
@@ -54,8 +54,8 @@ def test_second_fresh_process_compiles_nothing():
     recompiled = {name: n for name, n in second["misses"].items() if n}
     assert not recompiled, f"compiled again in a fresh process (not cached): {recompiled}"
     bound = [name for name in second["hits"] if "__" in name and second["hits"][name]]
-    assert any(name.startswith("_cartpole_learning_loop") for name in bound), second["hits"]
-    assert any(name.startswith("step_batch") for name in bound), second["hits"]
+    assert any(name.startswith("cartpole_learning_loop__") for name in bound), second["hits"]
+    assert any(name.startswith("step_batch__") for name in bound), second["hits"]
 
 
 EDIT_PROBE = textwrap.dedent(
@@ -110,7 +110,7 @@ def test_an_index_naming_a_type_that_no_longer_exists_is_a_cache_miss(tmp_path):
     import pytest
     from numba.core import caching
 
-    from sb3_traces.compile_cache import TolerantIndexDataCacheFile
+    from sb3_traces.compiled.cache import TolerantIndexDataCacheFile
 
     module = types.ModuleType("vanishing_types")
     sys.modules["vanishing_types"] = module

@@ -106,7 +106,7 @@ def test_a_run_past_the_time_limit_truncates_alike(name):
     assert tables_equal(run.table, model.policy.learning_table)
 
 
-def _record_outcomes_step(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma):
+def _record_outcomes_step(q, tr, e, s, a, is_policy, r, outcome, s_next, beta, gamma, behaviour):
     """A probe learner: marks the final observation of a termination (-1000) and of a truncation (+1000)."""
     if outcome == TERMINATED:
         q[s_next, 0] -= 1000.0

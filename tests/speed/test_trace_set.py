@@ -20,6 +20,9 @@ from sb3_traces.common.traces import INITIAL_CAPACITY, allocate_traces, trace_se
 from sb3_traces.ctrace.kernel import c_trace_step
 from sb3_traces.ptrace.kernel import p_trace_step
 from sb3_traces.qtrace.kernel import q_trace_step
+from sb3_traces.compiled.behaviour import Behaviour
+
+BEHAVIOUR = Behaviour(0, 1.0, 0.0)  # the rules under test ignore the behaviour policy
 
 RULES = {"ptrace": p_trace_step, "ctrace": c_trace_step, "qtrace": q_trace_step}
 
@@ -73,16 +76,16 @@ def test_memory_follows_the_active_pairs_not_the_table():
     q = np.zeros((1000, 1))
     growing = allocate_traces(1, n_pairs, capacity=2)  # hashed: far more pairs than cells
     for s in range(0, 1000, 10):  # 100 distinct pairs in one segment
-        p_trace_step(q, growing, 0, s, 0, True, 0.0, 0, 0, 0.5, 0.9)
+        p_trace_step(q, growing, 0, s, 0, True, 0.0, 0, 0, 0.5, 0.9, BEHAVIOUR)
     assert growing.n_active[0] == 100 and growing.capacity == 128
-    p_trace_step(q, growing, 0, 990, 0, True, 1.0, 1, 0, 0.5, 0.9)  # terminal: every pair updated once
+    p_trace_step(q, growing, 0, 990, 0, True, 1.0, 1, 0, 0.5, 0.9, BEHAVIOUR)  # terminal: every pair updated once
     assert np.count_nonzero(q) == 100
 
 
 def test_a_trace_set_pickles_and_copies_with_its_contents():
     q = np.zeros((3, 2))
     traces = allocate_traces(2, q.size)
-    c_trace_step(q, traces, 1, 2, 1, True, 0.0, 0, 0, 0.5, 0.9)
+    c_trace_step(q, traces, 1, 2, 1, True, 0.0, 0, 0, 0.5, 0.9, BEHAVIOUR)
     for clone in (pickle.loads(pickle.dumps(traces)), copy.deepcopy(traces)):
         assert list(clone.n_active) == [0, 1] and list(clone.clock) == [0, 1]
         for a, b in zip(clone.arrays, traces.arrays):
@@ -120,3 +123,18 @@ def test_no_function_compiled_without_reference_counting_returns_an_array():
                     checked += 1
                     assert not _contains_array(signature.return_type), (value, signature)
     assert checked > 20, "the compiled functions were not found"
+
+
+def test_a_probe_of_an_index_without_an_empty_cell_raises_instead_of_spinning():
+    """Every cell taken by other pairs: the probe for a new pair visits each cell once, then
+    raises (compiled code holds the GIL, so a loop that never ends could not be timed out)."""
+    from sb3_traces.common.traces import _find_cell
+
+    tr = allocate_traces(1, 4).arrays
+    n_cells = tr.cells.shape[1]
+    for cell in range(n_cells):  # a corrupt index: every cell points at slot 1, which holds pair 3
+        tr.cells[0, cell] = 1
+    tr.slots[0, 0]["pair"] = 3
+    with pytest.raises(RuntimeError, match="trace index corrupt"):
+        _find_cell(tr, 0, 0)
+    assert _find_cell(tr, 0, 3) >= 0  # the pair that is there is still found
