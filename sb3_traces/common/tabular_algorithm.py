@@ -42,6 +42,9 @@ from sb3_traces.common.traces import TERMINATED, TRUNCATED, allocate_traces, tra
 from sb3_traces.common.validation import (
     check_epsilon,
     check_gamma,
+    epsilon_value,
+    learning_rate_value,
+    temperature_value,
     check_learning_rate,
     check_relative_temperature,
     check_rewards,
@@ -243,7 +246,8 @@ class TabularAlgorithm(BaseAlgorithm):
             if getattr(self, "policy", None) is None:
                 return scale_free.TIED_TEMPERATURE
             return scale_free.auto_temperature(self.q_table, self.relative_temperature)
-        return float(self._temperature_schedule(progress_remaining))
+        return temperature_value(float(self._temperature_schedule(progress_remaining)), progress_remaining,
+                                 type(self).__name__)
 
     @property
     def initial_value(self) -> float:
@@ -383,45 +387,32 @@ class TabularAlgorithm(BaseAlgorithm):
         Per step two compiled calls (the class's ``act_function`` and ``step_function`` over the
         envs, ``compiled/learn_loop.py``), no torch, no ``policy.predict``: the table is the policy's
         ``learning_table`` (a numpy view of its parameter). Bad data (a non-finite reward, an
-        observation outside the space) raises the validators' errors before the table is touched.
-        Without a callback (``callback=None``, no progress bar) SB3's per-step callback calls are
-        skipped: they would call nothing. The scale-free defaults (``common/exploration.py``) act
-        here: the automatic temperature is refreshed every ``refresh_interval`` steps, and a
-        discounted run of rewards above every earlier one raises the optimistic start before the
-        step's update.
+        observation outside the space, a schedule's value out of range) raises the validators'
+        errors before the table is touched. Without a callback (``callback=None``, no progress bar)
+        SB3's per-step callback calls are skipped: they would call nothing. The scale-free defaults
+        (``common/exploration.py``) act here: the automatic temperature is refreshed every
+        ``refresh_interval`` steps, and a discounted run of rewards above every earlier one raises
+        the optimistic start before the step's update. Each part is a method below.
         """
-        env, encoder, name, n_envs = self.env, self.policy.encoder, type(self).__name__, self.env.num_envs
+        env, encoder, n_envs = self.env, self.policy.encoder, self.env.num_envs
+        table = self.policy.learning_table
         calls_back = not (type(callback) is ConvertCallback and callback.callback is None)
         scheduled = callable(self.temperature) or callable(self.epsilon)
         constant_beta = None if callable(self.learning_rate) else float(self.lr_schedule(1.0))
-        table = self.policy.learning_table
-        # the scale-free defaults act on a Q table (AHC's and BOXES' tables have no temperature or q_init)
-        q_table_learner = isinstance(table, np.ndarray)
-        auto_temperature = q_table_learner and self._temperature_schedule is None
-        optimistic = q_table_learner and self.q_init == scale_free.OPTIMISTIC and self.action_space.n > 1
+        auto_temperature, optimistic, monitor = self._scale_free_parts(table)
         refresh_every, next_refresh = scale_free.refresh_interval(encoder.n_states), self.num_timesteps
-        monitor = self._exploration_monitor if q_table_learner else None
         # Discrete observations from a VecEnv buffer are the table rows (range-checked in the
         # compiled step); anything else goes through the encoder.
         discrete = isinstance(self.observation_space, spaces.Discrete) and int(self.observation_space.start) == 0
-        loop = LearnLoop(table, self._learner_state, self._rng, encoder.to_index(self._last_obs),
-                         self._stats, encoder.n_states, EXPLORATION_MODES[self.exploration], self.gamma)
-        if monitor is not None:
-            monitor.start_window(self._stats)
+        loop = self._open_learn_loop(table, monitor)
         loop_actions, all_continuing = loop.actions, np.zeros(n_envs, dtype=np.int8)
-        # the discounted run of rewards of each env's episode (the optimistic start); with one env a float
-        runs, run, gamma, discounted_run = self._reward_runs, float(self._reward_runs[0]), self.gamma, scale_free.discounted_run
-        act_envs, step_for_rewards = compiled_act_batch(self.act_function, loop), {}  # step entry per reward dtype
+        run = float(self._reward_runs[0])  # with one env, the episode's discounted run as a float
+        act_envs, step_entries = compiled_act_batch(self.act_function, loop), {}  # step entry per reward dtype
         reward_dtype = step_envs = None
-        progress = self._current_progress_remaining
-        self.policy.temperature = self._temperature_at(progress)
-        self.policy.epsilon = float(self._epsilon_schedule(progress))
+        self._set_exploration(self._current_progress_remaining, with_temperature=True)
         while self.num_timesteps < total_timesteps:
             if scheduled:
-                progress = self._current_progress_remaining
-                if not auto_temperature:
-                    self.policy.temperature = self._temperature_at(progress)
-                self.policy.epsilon = float(self._epsilon_schedule(progress))
+                self._set_exploration(self._current_progress_remaining, with_temperature=not auto_temperature)
             if auto_temperature and self.num_timesteps >= next_refresh:
                 self.policy.temperature = scale_free.auto_temperature(table, self.relative_temperature)
                 next_refresh = self.num_timesteps + refresh_every
@@ -435,42 +426,17 @@ class TabularAlgorithm(BaseAlgorithm):
             outcomes, next_states = all_continuing, new_states
             any_done = bool(dones[0]) if n_envs == 1 else bool(dones.any())  # .any() costs ~1 us
             if any_done:
-                new_states = encoder.to_index(new_obs)  # a reset observation: checked before the next act
-                outcomes, next_states = np.zeros(n_envs, dtype=np.int8), new_states.copy()
-                for i in np.flatnonzero(dones):
-                    info = infos[i]
-                    outcomes[i] = TRUNCATED if info.get("TimeLimit.truncated", False) else TERMINATED
-                    if "terminal_observation" in info:
-                        next_states[i] = encoder.to_index(info["terminal_observation"])[0]
+                outcomes, next_states, new_states = self._episode_ends(new_obs, dones, infos)
             if rewards.dtype is not reward_dtype:  # the first step (a VecEnv keeps its reward dtype)
-                if rewards.dtype not in (np.float32, np.float64):
-                    rewards = rewards.astype(np.float64)
+                rewards, step_envs = self._step_entry(step_entries, loop, rewards, outcomes, next_states, new_states)
                 reward_dtype = rewards.dtype
-                if reward_dtype not in step_for_rewards:
-                    step_for_rewards[reward_dtype] = compiled_step_batch(
-                        self.step_function, trace_active_pairs if self.uses_traces else no_active_pairs,
-                        loop, rewards, outcomes, next_states, new_states,
-                    )
-                step_envs = step_for_rewards[reward_dtype]
             if optimistic:
-                if n_envs == 1:
-                    run = best = discounted_run(run, float(rewards[0]), gamma)
-                    if any_done:
-                        run = 0.0  # the next reward starts the episode's run
-                else:
-                    runs[:] = discounted_run(runs, rewards, gamma)
-                    best = float(runs.max())
-                    if any_done:
-                        runs[dones] = 0.0
-                if best > self._best_run and math.isfinite(best):  # a non-finite reward is refused below
-                    self._raise_optimistic_bound(table, best)
-            beta = constant_beta if constant_beta is not None else float(self.lr_schedule(self._current_progress_remaining))
+                run = self._track_best_run(table, run, rewards, dones, any_done)
+            beta = constant_beta if constant_beta is not None else self._scheduled_learning_rate()
             updates = step_envs(loop, rewards, outcomes, next_states, new_states, beta,
                                 self.policy.temperature, self.policy.epsilon)
             if updates == INVALID_STEP:
-                check_rewards(rewards, self.num_timesteps, name)
-                encoder.to_index(new_obs)
-                raise RuntimeError(f"{name}: invalid step data the validators did not name (states {next_states})")
+                self._refuse_step(rewards, new_obs, next_states)
             self._n_updates += updates
             self.num_timesteps += n_envs
             # SB3's _update_current_progress_remaining, inline
@@ -484,13 +450,102 @@ class TabularAlgorithm(BaseAlgorithm):
                 if not callback.on_step():
                     break
             if any_done:
-                self._update_info_buffer(infos, dones)
-                episodes_before = self._episode_num
-                self._episode_num += int(dones.sum())
-                if log_interval and self._episode_num // log_interval > episodes_before // log_interval:
-                    self.dump_logs()
+                self._count_episodes(infos, dones, log_interval)
         if n_envs == 1:
-            runs[0] = run  # the episode's run goes on in a later learn(reset_num_timesteps=False)
+            self._reward_runs[0] = run  # the episode's run goes on in a later learn(reset_num_timesteps=False)
+
+    # the parts of _run, in the order a step uses them
+    def _scale_free_parts(self, table: Any) -> tuple[bool, bool, ExplorationMonitor | None]:
+        """``(automatic temperature, optimistic start, exploration monitor or None)`` for this
+        learn(): the scale-free defaults act on a Q table (AHC's and BOXES' tables have no
+        temperature or q_init to set)."""
+        q_table_learner = isinstance(table, np.ndarray)
+        auto_temperature = q_table_learner and self._temperature_schedule is None
+        optimistic = q_table_learner and self.q_init == scale_free.OPTIMISTIC and self.action_space.n > 1
+        return auto_temperature, optimistic, self._exploration_monitor if q_table_learner else None
+
+    def _open_learn_loop(self, table: Any, monitor: ExplorationMonitor | None) -> LearnLoop:
+        """What the compiled calls of this learn() read and write, from the current observations."""
+        loop = LearnLoop(table, self._learner_state, self._rng, self.policy.encoder.to_index(self._last_obs),
+                         self._stats, self.policy.encoder.n_states, EXPLORATION_MODES[self.exploration], self.gamma)
+        if monitor is not None:
+            monitor.start_window(self._stats)
+        return loop
+
+    def _set_exploration(self, progress: float, with_temperature: bool) -> None:
+        """The policy's T (when ``with_temperature``) and epsilon at ``progress``: a schedule's
+        value is checked where it is used (a schedule is only sampled at construction)."""
+        if with_temperature:
+            self.policy.temperature = self._temperature_at(progress)
+        epsilon = float(self._epsilon_schedule(progress))
+        if callable(self.epsilon):
+            epsilon_value(epsilon, progress, type(self).__name__)
+        self.policy.epsilon = epsilon
+
+    def _scheduled_learning_rate(self) -> float:
+        """beta from the learning-rate schedule at the current progress, checked."""
+        progress = self._current_progress_remaining
+        return learning_rate_value(float(self.lr_schedule(progress)), progress, type(self).__name__)
+
+    def _episode_ends(self, new_obs: np.ndarray, dones: np.ndarray, infos: list[dict]):
+        """``(outcomes, next_states, new_states)`` of a step where an episode ended: TRUNCATED at a
+        time limit, else TERMINATED; an ended env's next state is its final observation, its new
+        state the reset observation (checked by the encoder before the next act)."""
+        encoder = self.policy.encoder
+        new_states = encoder.to_index(new_obs)
+        outcomes, next_states = np.zeros(dones.shape[0], dtype=np.int8), new_states.copy()
+        for i in np.flatnonzero(dones):
+            info = infos[i]
+            outcomes[i] = TRUNCATED if info.get("TimeLimit.truncated", False) else TERMINATED
+            if "terminal_observation" in info:
+                next_states[i] = encoder.to_index(info["terminal_observation"])[0]
+        return outcomes, next_states, new_states
+
+    def _step_entry(self, entries: dict, loop: LearnLoop, rewards, outcomes, next_states, new_states):
+        """``(rewards, entry)``: the rewards as float32 or float64, and the compiled step batch for
+        their dtype (compiled on the first step with it, kept in ``entries``)."""
+        if rewards.dtype not in (np.float32, np.float64):
+            rewards = rewards.astype(np.float64)
+        if rewards.dtype not in entries:
+            active_pairs = trace_active_pairs if self.uses_traces else no_active_pairs
+            entries[rewards.dtype] = compiled_step_batch(
+                self.step_function, active_pairs, loop, rewards, outcomes, next_states, new_states
+            )
+        return rewards, entries[rewards.dtype]
+
+    def _track_best_run(self, table: np.ndarray, run: float, rewards: np.ndarray, dones: np.ndarray,
+                        any_done: bool) -> float:
+        """The optimistic start's bookkeeping: extend each env's discounted run of rewards (one env:
+        ``run``, returned; several: ``_reward_runs``), restart it where an episode ended, and raise
+        the bound when a run beats every earlier one."""
+        if dones.shape[0] == 1:
+            run = best = scale_free.discounted_run(run, float(rewards[0]), self.gamma)
+            if any_done:
+                run = 0.0  # the next reward starts the episode's run
+        else:
+            runs = self._reward_runs
+            runs[:] = scale_free.discounted_run(runs, rewards, self.gamma)
+            best = float(runs.max())
+            if any_done:
+                runs[dones] = 0.0
+        if best > self._best_run and math.isfinite(best):  # a non-finite reward is refused by the step
+            self._raise_optimistic_bound(table, best)
+        return run
+
+    def _refuse_step(self, rewards: np.ndarray, new_obs: np.ndarray, next_states: np.ndarray) -> None:
+        """The compiled step refused the step's data: raise the validators' error naming it."""
+        name = type(self).__name__
+        check_rewards(rewards, self.num_timesteps, name)
+        self.policy.encoder.to_index(new_obs)
+        raise RuntimeError(f"{name}: invalid step data the validators did not name (states {next_states})")
+
+    def _count_episodes(self, infos: list[dict], dones: np.ndarray, log_interval: int) -> None:
+        """SB3's episode-info buffer and episode count; a log dump every ``log_interval`` episodes."""
+        self._update_info_buffer(infos, dones)
+        episodes_before = self._episode_num
+        self._episode_num += int(dones.sum())
+        if log_interval and self._episode_num // log_interval > episodes_before // log_interval:
+            self.dump_logs()
 
     def dump_logs(self) -> None:
         """SB3's rollout/time keys plus what shows a trace learner at work (share of non-policy

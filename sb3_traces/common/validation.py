@@ -66,11 +66,18 @@ def _at(progress: float | None) -> str:
 def check_learning_rate(learning_rate: Setting, algorithm: str) -> None:
     """beta (SB3 ``learning_rate``) must lie in (0, 1]: it is the weight of the new target."""
     for progress, beta in _values_of(learning_rate, "learning_rate", algorithm):
-        if not (0.0 < beta <= 1.0):  # NaN fails too
-            raise ValueError(
-                f"{algorithm}: learning_rate (beta) must be in (0, 1], got {beta}{_at(progress)}. It is the weight of "
-                "the new target in Q <- (1-beta) Q + beta y; the paper uses 0.5."
-            )
+        learning_rate_value(beta, progress, algorithm)
+
+
+def learning_rate_value(beta: float, progress: float | None, algorithm: str) -> float:
+    """``beta`` if it lies in (0, 1], else the error naming the value (and, for a schedule's value,
+    the progress remaining it was given): what ``learn()`` calls on every value a schedule gives."""
+    if not (0.0 < beta <= 1.0):  # NaN fails too
+        raise ValueError(
+            f"{algorithm}: learning_rate (beta) must be in (0, 1], got {beta}{_at(progress)}. It is the weight of "
+            "the new target in Q <- (1-beta) Q + beta y; the paper uses 0.5."
+        )
+    return beta
 
 
 def check_gamma(gamma: float, algorithm: str) -> None:
@@ -83,12 +90,18 @@ def check_gamma(gamma: float, algorithm: str) -> None:
 def check_temperature(temperature: Setting, algorithm: str) -> None:
     """The Boltzmann temperature T must be finite and > 0 (T -> 0 is greedy: use deterministic=True)."""
     for progress, value in _values_of(temperature, "temperature", algorithm):
-        if not (0.0 < value < math.inf):
-            raise ValueError(
-                f"{algorithm}: temperature must be > 0 and finite, got {value}{_at(progress)}. Small T (e.g. 0.02) is "
-                "nearly greedy, large T nearly random; for a purely greedy policy use exploration='epsilon_greedy' "
-                "with epsilon=0."
-            )
+        temperature_value(value, progress, algorithm)
+
+
+def temperature_value(value: float, progress: float | None, algorithm: str) -> float:
+    """``value`` if it is a finite T > 0, else the error (as :func:`learning_rate_value`)."""
+    if not (0.0 < value < math.inf):
+        raise ValueError(
+            f"{algorithm}: temperature must be > 0 and finite, got {value}{_at(progress)}. Small T (e.g. 0.02) is "
+            "nearly greedy, large T nearly random; for a purely greedy policy use exploration='epsilon_greedy' "
+            "with epsilon=0."
+        )
+    return value
 
 
 def check_relative_temperature(ratio: float, algorithm: str) -> None:
@@ -104,8 +117,14 @@ def check_relative_temperature(ratio: float, algorithm: str) -> None:
 def check_epsilon(epsilon: Setting, algorithm: str) -> None:
     """The epsilon-greedy exploration probability must lie in [0, 1]."""
     for progress, value in _values_of(epsilon, "epsilon", algorithm):
-        if not (0.0 <= value <= 1.0):
-            raise ValueError(f"{algorithm}: epsilon must be in [0, 1], got {value}{_at(progress)}.")
+        epsilon_value(value, progress, algorithm)
+
+
+def epsilon_value(value: float, progress: float | None, algorithm: str) -> float:
+    """``value`` if it lies in [0, 1], else the error (as :func:`learning_rate_value`)."""
+    if not (0.0 <= value <= 1.0):
+        raise ValueError(f"{algorithm}: epsilon must be in [0, 1], got {value}{_at(progress)}.")
+    return value
 
 
 def check_q_init(q_init: float, algorithm: str) -> float:

@@ -71,7 +71,7 @@ def run_side_by_side(rule, q0, n_envs, steps, gamma):
             rounding = not np.array_equal(q[s], reference.q[s]) and abs(q[s, a] - q[s].max()) <= tolerance
             assert rounding, f"policy flag of action {a} in {q[s]}: {is_policy}, by the definition {not is_policy}"
             reject()
-        RULES[rule](q, traces, e, s, a, is_policy, r, outcome, s_next, beta, gamma)
+        RULES[rule](q, traces, e, s, a, is_policy, r, outcome, s_next, beta, gamma, BEHAVIOUR)
         reference.step(e, s, a, r, outcome, s_next, beta)
         np.testing.assert_allclose(q, reference.q, rtol=1e-10, atol=tolerance)
     return q
@@ -128,5 +128,5 @@ def test_a_segment_keeps_its_beta_and_q_trace_steps_at_the_current_one():
         traces = allocate_traces(1, q.size)
         for s, a, r, outcome, s_next, beta in steps:
             assert is_policy_action(q[s], a)
-            RULES[rule](q, traces, 0, s, a, True, r, outcome, s_next, beta, 0.9)
+            RULES[rule](q, traces, 0, s, a, True, r, outcome, s_next, beta, 0.9, BEHAVIOUR)
         np.testing.assert_allclose(q, table, rtol=0, atol=1e-12, err_msg=rule)

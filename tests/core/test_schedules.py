@@ -110,3 +110,47 @@ def test_a_schedule_is_used_at_every_step(cls, kwargs, name, schedule):
     scheduled = cls(loop_mdp(), seed=5, **kwargs, **{name: schedule}).learn(STEPS)
     assert same_tables(scheduled, learnt_one_step_at_a_time(cls, kwargs, name, schedule))
     assert not same_tables(scheduled, cls(loop_mdp(), seed=5, **kwargs, **{name: schedule(1.0)}).learn(STEPS))
+
+
+# ------------------------------------------------------------------ values checked where they are used
+def _nan_between_check_points(good: float):
+    """``good`` everywhere but (0.4995, 0.4999): no multiple of 1/1000 falls there, so the check
+    at construction (at p = k/1000) passes, while a 10,000-step run takes steps at p = 0.4998, 0.4997 and 0.4996."""
+    return lambda p: float("nan") if 0.4995 < p < 0.4999 else good
+
+
+def _jumps_after_calls(calls: int, good: float, bad: float):
+    """A schedule with state: ``good`` for its first ``calls`` calls, ``bad`` from then on."""
+    count = [0]
+
+    def schedule(p: float) -> float:
+        count[0] += 1
+        return good if count[0] <= calls else bad
+
+    return schedule
+
+
+@pytest.mark.parametrize("schedule, value", [
+    (_nan_between_check_points(0.5), "nan"),
+    (_jumps_after_calls(1_500, 0.5, 2.0), "2.0"),
+], ids=["nan-between-check-points", "2.0-mid-run"])
+def test_a_learning_rate_schedule_is_checked_at_every_value_used(schedule, value):
+    model = QLearning(loop_mdp(), seed=0, learning_rate=schedule, q_init=0.0, exploration="epsilon_greedy")
+    with pytest.raises(ValueError, match=rf"learning_rate \(beta\) must be in \(0, 1\], got {value} at progress "
+                                         r"remaining 0\.\d+ \(a schedule"):
+        model.learn(10_000)
+    assert np.isfinite(model.q_table).all(), "refused before the value reached the table"
+    assert 0 < model.num_timesteps < 10_000
+
+
+def test_a_temperature_schedule_is_checked_at_every_value_used():
+    model = QLearning(loop_mdp(), seed=0, temperature=_nan_between_check_points(100.0), q_init=0.0)
+    with pytest.raises(ValueError, match=r"temperature must be > 0 and finite, got nan at progress remaining 0\.4998"):
+        model.learn(10_000)
+    assert model.num_timesteps == 5_002  # the step at p = 0.4998 was not taken
+
+
+def test_an_epsilon_schedule_is_checked_at_every_value_used():
+    model = QLearning(loop_mdp(), seed=0, exploration="epsilon_greedy", epsilon=_jumps_after_calls(1_500, 0.1, 1.5))
+    with pytest.raises(ValueError, match=r"epsilon must be in \[0, 1\], got 1.5 at progress remaining"):
+        model.learn(10_000)

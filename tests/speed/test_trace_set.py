@@ -57,8 +57,8 @@ def test_a_growing_hashed_trace_set_gives_the_same_table_bit_for_bit(rule, case,
     assert small.capacity == 1
     most_active = 0
     for e, s, a, is_policy, r, outcome, s_next in steps:
-        RULES[rule](q_full, full, e, s, a, is_policy, r, outcome, s_next, 0.5, 0.9)
-        RULES[rule](q_small, small, e, s, a, is_policy, r, outcome, s_next, 0.5, 0.9)
+        RULES[rule](q_full, full, e, s, a, is_policy, r, outcome, s_next, 0.5, 0.9, BEHAVIOUR)
+        RULES[rule](q_small, small, e, s, a, is_policy, r, outcome, s_next, 0.5, 0.9, BEHAVIOUR)
         assert np.array_equal(q_small, q_full)
         assert np.array_equal(small.n_active, full.n_active) and np.array_equal(small.clock, full.clock)
         most_active = max(most_active, int(full.n_active.max()))
