@@ -17,10 +17,11 @@ Each bound value is a compile-time constant of the loop: a compiled function is 
 LLVM can inline, and ``if flag:`` on a bound bool is pruned, so a branch may use what only some
 learners have. A reader's go-to-definition of ``learner_step`` lands on the factory's parameter.
 
-Why not pass the functions as arguments (numba's first-class functions)? Measured with numba
-0.68: a cached function taking a dispatcher argument is compiled again in every new process (its
-signature names the dispatcher object, which a new process does not have), and a dispatcher
-passed on from compiled code is called indirectly through a C wrapper (about 2x slower a step).
+Why not pass the functions as arguments (numba's first-class functions)? Measured with numba 0.68
+on C-Trace's step over 2M transitions: a cached loop taking the learner as a dispatcher argument
+missed the cache in a second fresh process and compiled again (its signature names the
+dispatcher objects, which a new process does not have), where the bound loop loaded from it; and
+it ran at 0.90-0.93x the bound loop's speed.
 
 The compiled loop is cached on disk like any other kernel: its entry is keyed on everything it
 compiles in (``cache.content_key``: the loop's code, and for every bound function defined outside
