@@ -62,7 +62,7 @@ ENV_KWARGS = dict(noise_model="proportional", noise_level=0.03, sensor_noise=Tru
 NOISE_LEVELS = (0.03, 0.0)
 TEMPERATURE = 0.05
 #: targets (docs/design.md): learn() / bare loop; runner / hand loop per learner; env alone / hand loop
-TARGETS = {"learn_vs_bare": 0.5, "runner_vs_hand": {"ctrace": 0.25, "ptrace": 0.25, "qlearning": 0.5},
+TARGETS = {"learn_vs_bare": 0.5, "runner_vs_hand": {"ctrace": 0.5, "ptrace": 0.5, "qlearning": 0.5},
            "env_vs_hand": 0.5, "tabular_vs_dqn": 20.0}
 #: the experiment-1 grid to project: runs, and the caps of one run
 GRID_RUNS, GRID_MAX_STEPS, GRID_MAX_TRIALS = 3_000, 50_000_000, 100_000
@@ -472,7 +472,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         key = f"{level:g}"
         r["hand_ratios"][key], r["path_rates"][key] = {}, {}
         print(f"compiled env and runner against the hand loop, noise {key} ...", flush=True)
-        hand_pairs = max(pairs - 2, 2)
+        hand_pairs = pairs  # five interleaved pairs at paper scale
         r["hand_ratios"][key]["env"], r["path_rates"][key]["env"] = paired_hand_ratios(
             compiled_env_steps_per_s, hand_pairs, n(3_000_000), n(4_000_000), level
         )
