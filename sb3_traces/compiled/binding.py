@@ -49,6 +49,11 @@ def _check(factory: Callable, values: dict[str, Any]) -> None:
                 f"bind({factory.__name__}, {name}=...): a function bound into a compiled loop must itself be "
                 f"compiled (decorate it with @numba.njit), got {value!r}"
             )
+        if not callable(value) and not isinstance(value, (bool, int, float)):
+            raise TypeError(
+                f"bind({factory.__name__}, {name}=...): bind compiled functions, bools, ints and floats; pass "
+                f"anything else (an array, a string) to the loop as an argument, got {type(value).__name__}"
+            )
 
 
 def _name_tag(factory: Callable, values: dict[str, Any]) -> str:
@@ -69,9 +74,9 @@ def bind(factory: Callable[..., Callable], /, **values: Any) -> Callable:
     :param values: the value of each parameter: a numba-compiled function, a bool, an int or a float
     :return: a numba dispatcher, cached on disk
     """
+    _check(factory, values)
     key = (factory, tuple(sorted((name, type(value), value) for name, value in values.items())))
     if key not in _bound:
-        _check(factory, values)
         loop = factory(**values)
         key_outside_dispatchers(loop)
         bound_key = content_key(loop)
