@@ -136,8 +136,12 @@ def _key(value: Any, seen: set[int]) -> str:
         if _in_package(value.__name__):
             return f"module:{value.__name__}@{package_source_hash()}"
         return f"module:{value.__name__}:{getattr(value, '__version__', '')}"
-    if isinstance(value, type) and _in_package(value.__module__):
-        return f"class:{value.__module__}.{value.__qualname__}@{package_source_hash()}"
+    if isinstance(value, type):
+        if _in_package(value.__module__):
+            return f"class:{value.__module__}.{value.__qualname__}@{package_source_hash()}"
+        module = sys.modules.get(value.__module__)
+        if module is not None and _is_library(module):  # numpy.float64, a namedtuple of the library
+            return f"class:{value.__module__}.{value.__qualname__}:{getattr(module, '__version__', '')}"
     module = getattr(type(value), "__module__", "")
     if module.split(".")[0] == "numba":  # numba's types (``numba.float64``) and its built-in functions
         return f"numba:{value!r}"
