@@ -44,7 +44,7 @@ from benchmarks.nonmarkov import BLOCK, TRIAL_STEPS, greedy_policy
 from benchmarks.nonmarkov_reference import deterministic, memoryless_payoff
 from sb3_traces.registry import ALGOS
 from sb3_traces.sweep import make_grid
-from sb3_traces.zoo.hyperparams.ctrace_dqn import RL_ZOO_DQN_CARTPOLE
+from sb3_traces.ctrace_dqn.zoo_settings import RL_ZOO_DQN_CARTPOLE
 
 CARTPOLE, NOISY_CARTPOLE, NONMARKOV, HEXAPOD = "CartPole-v1", "NoisyCartPole-v0", "NonMarkov-v0", "HexapodContinuous-v0"
 EPISODE_STEPS = 500  # CartPole-v1's time limit, for the noisy pole-and-cart too

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import ast
-import difflib
 import importlib.util
 import sys
 from pathlib import Path
@@ -70,17 +69,12 @@ class TrainingError(Exception):
 def check_env_id(env_id: str) -> str:
     """``env_id`` if gymnasium knows it (after ``import sb3_traces`` registered ours), else a
     :class:`UserError` suggesting close ids and listing this package's envs."""
-    import gymnasium as gym
+    from sb3_traces.envs.registration import check_env_id as check_registered
 
-    import sb3_traces  # noqa: F401  (registers the envs)
-
-    if env_id in gym.registry:
-        return env_id
-    ours = sorted(name for name in gym.registry if name.startswith("sb3_traces/"))
-    bare = [name.split("/", 1)[1] for name in ours]
-    close = difflib.get_close_matches(env_id, list(gym.registry), n=3)
-    hint = f" Did you mean {', '.join(close)}?" if close else ""
-    raise UserError(f"unknown env id {env_id!r}.{hint} This package's envs: {', '.join(bare)}.")
+    try:
+        return check_registered(env_id)
+    except ValueError as error:
+        raise UserError(str(error)) from None
 
 
 def resolve_algorithm(name: str) -> type:
@@ -475,6 +469,16 @@ def emulator(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------- parser
+class AlgorithmNames:
+    """The names ``train`` takes, as its help shows them: read from the registry only when the help
+    is printed (the registry imports torch and SB3, which ``sb3-traces --help`` does without)."""
+
+    def __str__(self) -> str:
+        from sb3_traces.registry import DEEP_TRACE_ALGOS, SB3_ALGOS, TABULAR_ALGOS
+
+        return f"{', '.join([*TABULAR_ALGOS, *DEEP_TRACE_ALGOS])}, or SB3's {', '.join(SB3_ALGOS)}"
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``sb3-traces`` argument parser (one sub-parser per command)."""
     parser = argparse.ArgumentParser(
@@ -495,11 +499,12 @@ def build_parser() -> argparse.ArgumentParser:
     env_options.add_argument("--discretize-high", type=float, nargs="+", default=None, metavar="HIGH", help="upper bin edges (needed where the Box is unbounded)")
 
     p = commands.add_parser("train", help=DESCRIPTIONS["train"], description=DESCRIPTIONS["train"], parents=[env_options])
-    p.add_argument("algo", metavar="ALGO", help="algorithm name: ctrace, ptrace, qtrace, qlearning, sarsa_lambda, q_lambda, ahc, boxes, ctrace_dqn, ptrace_dqn, or SB3's a2c, dqn, ppo, ...")
+    algo = p.add_argument("algo", metavar="ALGO", help="algorithm name: %(known)s")
+    algo.known = AlgorithmNames()
     p.add_argument("env", metavar="ENV", help="gymnasium env id, e.g. Hexapod-v0, NonMarkov-v0, NoisyCartPoleBoxes-v0")
     p.add_argument(
         "-n", "--timesteps", type=int, default=None,
-        help="environment steps to train (default: the env's recommended run, sb3_traces.recommended, or for ctrace_dqn / ptrace_dqn their rl-zoo3 entry's; else 20000)",
+        help="environment steps to train (default: the env's recommended run, sb3_traces.recommended, or for the deep trace learners their rl-zoo3 entry's; else 20000)",
     )
     p.add_argument("--seed", type=int, default=None, help="seed of the env and the learner (default: random)")
     p.add_argument("--tensorboard-log", metavar="DIR", default=None, help="write TensorBoard event files under DIR")
@@ -508,7 +513,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-envs", type=int, default=1, help="parallel envs (tabular: one shared table, one trace set each)")
     p.add_argument(
         "--hyperparams", nargs="+", metavar="KEY=VALUE",
-        help="constructor keywords, e.g. temperature=0.5 gamma=0.9 (over the env's recommended settings; for ctrace_dqn / ptrace_dqn over their rl-zoo3 entry's)",
+        help="constructor keywords, e.g. temperature=0.5 gamma=0.9 (over the env's recommended settings; for the deep trace learners over their rl-zoo3 entry's)",
     )
     p.add_argument("--policy", default="MlpPolicy", help="policy of SB3's algorithms (tabular learners use their table)")
     p.add_argument(

@@ -41,11 +41,13 @@ class AHC(TabularAlgorithm):
     :param critic_trace_decay: lambda_v in [0, 1) (pole.c: 0.8)
     """
 
+    name: ClassVar[str] = "ahc"
+    #: no rl-zoo3 settings for the one-action random walk (a prediction problem): the actor needs two actions
+    zoo_not_on: ClassVar[tuple[str, ...]] = ("RandomWalk21-v0",)
     policy_aliases: ClassVar = {"ActorCriticTablePolicy": ActorCriticTablePolicy}
     policy: ActorCriticTablePolicy
     step_function: ClassVar = ahc_step
     act_function: ClassVar = actor_critic_act
-    uses_traces: ClassVar[bool] = False
     ignored_parameters: ClassVar = ("temperature", "exploration", "epsilon", "q_init", "relative_temperature")
 
     def __init__(

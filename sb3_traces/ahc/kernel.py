@@ -23,9 +23,9 @@ from collections import namedtuple
 import numba
 import numpy as np
 
+from sb3_traces.common.eligibility_traces import eligibility_list
 from sb3_traces.common.memory import check_allocation
 from sb3_traces.common.traces import CONTINUING, TERMINATED
-from sb3_traces.sarsa_lambda.eligibility import eligibility_list
 
 AHCState = namedtuple(
     "AHCState", "actor_trace critic_trace listed active n_active actor_learning_rate actor_decay critic_decay"

@@ -37,11 +37,15 @@ class BOXES(TabularAlgorithm):
         exploration ones are unused)
     """
 
+    name: ClassVar[str] = "boxes"
+    #: rl-zoo3 settings for the pole-and-cart only: BOXES learns from failure signals alone (it
+    #: refuses the non-Markov problem's mixed-sign payoffs)
+    zoo_only_on: ClassVar[tuple[str, ...]] = ("NoisyCartPoleBoxes-v0",)
     policy_aliases: ClassVar = {"BoxesTablePolicy": BoxesTablePolicy}
     policy: BoxesTablePolicy
     step_function: ClassVar = boxes_step
     act_function: ClassVar = boxes_act
-    uses_traces: ClassVar[bool] = False
+    ignored_parameters: ClassVar = ("learning_rate", "gamma", "temperature", "exploration", "epsilon", "q_init", "relative_temperature")
 
     def __init__(
         self,

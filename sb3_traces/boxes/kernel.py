@@ -26,10 +26,11 @@ from collections import namedtuple
 import numba
 import numpy as np
 
+from sb3_traces.common.box_visits import boxes_release
+from sb3_traces.common.eligibility_traces import eligibility_list
 from sb3_traces.common.memory import check_allocation
 from sb3_traces.common.traces import CONTINUING, TERMINATED
-from sb3_traces.policies.boxes_table import DK, boxes_release
-from sb3_traces.sarsa_lambda.eligibility import eligibility_list
+from sb3_traces.policies.boxes_table import DK
 
 BoxesState = namedtuple(
     "BoxesState", "n_decisions time_sum listed active n_active clock last_pair step_reward step_reward_seen"

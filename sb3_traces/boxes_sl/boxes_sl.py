@@ -33,6 +33,7 @@ class BoxesSammutLaw(BOXES):
         exploration ones are unused)
     """
 
+    name: ClassVar[str] = "boxes_sl"
     step_function: ClassVar = sammut_law_step
 
     def _allocate_learner_state(self, n_envs: int) -> SammutLawState:

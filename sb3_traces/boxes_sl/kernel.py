@@ -30,10 +30,11 @@ import numba
 import numpy as np
 
 from sb3_traces.boxes.kernel import boxes_add_trial, boxes_check_reward, boxes_end_trial
+from sb3_traces.common.box_visits import boxes_release
+from sb3_traces.common.eligibility_traces import eligibility_list
 from sb3_traces.common.memory import check_allocation
 from sb3_traces.common.traces import CONTINUING, TERMINATED
-from sb3_traces.policies.boxes_table import DK, boxes_release
-from sb3_traces.sarsa_lambda.eligibility import eligibility_list
+from sb3_traces.policies.boxes_table import DK
 
 SammutLawState = namedtuple(
     "SammutLawState",

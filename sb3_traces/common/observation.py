@@ -5,10 +5,19 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
+#: this package's Box-observation envs -> the registered env observing the same task as a table row
+TABULAR_FORMS = {
+    "HexapodContinuous-v0": "Hexapod-v0",
+    "NoisyCartPole-v0": "NoisyCartPoleBoxes-v0",  # the 162 BOXES of pole.c
+    "PuddleWorld-v0": "PuddleWorldGrid-v0",
+}
+
 BOX_HINT = (
     "Tabular learners need a Discrete or MultiDiscrete observation space. Discretise a Box "
-    "observation with sb3_traces.envs.DiscretizeObservation(env, bins=...) (for the pole-and-cart, "
-    "use the registered 'NoisyCartPoleBoxes-v0', which gives the 162 BOXES of pole.c)."
+    "observation with sb3_traces.envs.DiscretizeObservation(env, bins=...), or use the tabular form "
+    "of this package's envs: "
+    + ", ".join(f"'{table}' for '{box}'" for box, table in TABULAR_FORMS.items())
+    + " (the pole-and-cart's gives the 162 BOXES of pole.c)."
 )
 
 

@@ -29,7 +29,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.patch_gym import _patch_env
 
 from sb3_traces.common.action_selection import EXPLORATION_MODES, q_table_act
-from sb3_traces.common import exploration as scale_free
+from sb3_traces.common import scale_free
 from sb3_traces.common.task_declarations import declared_discount, declared_relative_temperature
 from sb3_traces.common.docstrings import (
     complete_parameters, constructor_parameters, documented_parameters, parameter_texts,
@@ -87,7 +87,7 @@ class TabularAlgorithm(BaseAlgorithm):
         (``metadata["discount"]``: 0.9 on the hexapod), else 0.99 (``sb3_traces/common/task_declarations.py``)
     :param temperature: Boltzmann temperature: ``"auto"`` (default: ``relative_temperature`` times
         the table's mean action gap, so it follows the reward's scale; see
-        ``sb3_traces/common/exploration.py``), or T > 0 in reward units (a float or a schedule; the
+        ``sb3_traces/common/scale_free.py``), or T > 0 in reward units (a float or a schedule; the
         paper's T)
     :param exploration: ``"boltzmann"`` (default, as in the paper) or ``"epsilon_greedy"``
     :param epsilon: exploration probability for ``"epsilon_greedy"`` (a float or a schedule)
@@ -107,6 +107,8 @@ class TabularAlgorithm(BaseAlgorithm):
     :param _init_setup_model: build the table now (SB3's ``load`` passes False)
     """
 
+    #: the name ``ALGOS``, the command line and rl-zoo3 know the learner by (``sb3_traces/registry.py``)
+    name: ClassVar[str]
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"TabularQPolicy": TabularQPolicy}
     policy: TabularQPolicy
     #: the compiled per-env step rule ``step(table, state, e, s, a, is_policy, r, outcome, s_next, beta,
@@ -114,10 +116,10 @@ class TabularAlgorithm(BaseAlgorithm):
     step_function: ClassVar[Callable]
     #: the compiled ``act(table, s, mode, temperature, epsilon, u) -> (action, is_policy)``
     act_function: ClassVar[Callable] = q_table_act
-    #: whether the learner state is a P-Trace trace set (``common/traces.py``)
-    uses_traces: ClassVar[bool] = True
+    #: whether the learner state is a P-Trace trace set (``common/traces.py``): P-, Q- and C-Trace
+    uses_traces: ClassVar[bool] = False
     #: ``relative_temperature`` when none is given and the env declares none
-    #: (``sb3_traces/common/exploration.py``: chosen per algorithm by one rule, docs/algorithms.md)
+    #: (``sb3_traces/common/scale_free.py``: chosen per algorithm by one rule, docs/algorithms.md)
     default_relative_temperature: ClassVar[float] = scale_free.RELATIVE_TEMPERATURE
     #: ``learning_rate`` when none is given: the paper's learning factor unless the rule of
     #: docs/algorithms.md, "Defaults" (``benchmarks/default_exploration.py``) chose another
@@ -384,7 +386,7 @@ class TabularAlgorithm(BaseAlgorithm):
         ``learning_table`` (a numpy view of its parameter). Bad data (a non-finite reward, an
         observation outside the space) raises the validators' errors before the table is touched.
         Without a callback (``callback=None``, no progress bar) SB3's per-step callback calls are
-        skipped: they would call nothing. The scale-free defaults (``common/exploration.py``) act
+        skipped: they would call nothing. The scale-free defaults (``common/scale_free.py``) act
         here: the automatic temperature is refreshed every ``refresh_interval`` steps, and a
         discounted run of rewards above every earlier one raises the optimistic start before the
         step's update.

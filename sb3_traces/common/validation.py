@@ -97,7 +97,7 @@ def check_relative_temperature(ratio: float, algorithm: str) -> None:
     if not (0.0 < value < math.inf):
         raise ValueError(
             f"{algorithm}: relative_temperature must be a finite number > 0, got {ratio!r}: the automatic T is this "
-            "fraction of the table's mean action gap (sb3_traces/common/exploration.py; e.g. 0.1)."
+            "fraction of the table's mean action gap (sb3_traces/common/scale_free.py; e.g. 0.1)."
         )
 
 
@@ -144,3 +144,10 @@ def check_rewards(rewards: np.ndarray, num_timesteps: int, algorithm: str) -> No
             f"{num_timesteps}. Rewards must be finite: fix the environment's reward (or the reward "
             "wrapper / VecNormalize statistics producing it). The table was not updated with it."
         )
+
+
+def check_lambda(lambda_: float, algorithm: str) -> float:
+    """lambda must lie in [0, 1] (0: 1-step backups; 1: Monte Carlo-like returns)."""
+    if not (0.0 <= float(lambda_) <= 1.0):
+        raise ValueError(f"{algorithm}: lambda_ must be in [0, 1], got {lambda_}. Sutton & Barto use e.g. 0.9.")
+    return float(lambda_)

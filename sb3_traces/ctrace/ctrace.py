@@ -28,5 +28,7 @@ class CTrace(TabularAlgorithm):
     The rule in full: ``docs/algorithms.md``, "C-Trace".
     """
 
+    name: ClassVar[str] = "ctrace"
     step_function: ClassVar = c_trace_step
+    uses_traces: ClassVar[bool] = True
     default_relative_temperature: ClassVar[float] = 0.1  # docs/algorithms.md, "Defaults"

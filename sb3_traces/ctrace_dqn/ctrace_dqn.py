@@ -64,6 +64,7 @@ class CTraceDQN(DQN):
         Watkins' Q(lambda) cuts its trace (one forward pass per judged step; costs more).
     """
 
+    name: ClassVar[str] = "ctrace_dqn"
     policy_aliases: ClassVar[dict[str, type[DQNPolicy]]] = {"MlpPolicy": MlpPolicy, "CnnPolicy": CnnPolicy}
     replay_buffer: SegmentReplayBuffer
     #: False: P-Trace's pure returns (a segment counts only if it ends with a termination)

@@ -27,6 +27,9 @@ class PTraceDQN(CTraceDQN):
     :param horizon: must stay None (a horizon would cut a return without a bootstrap)
     """
 
+    name: ClassVar[str] = "ptrace_dqn"
+    #: no rl-zoo3 settings for the hexapod: pure returns need episodes that terminate, its only truncate
+    zoo_not_on: ClassVar[tuple[str, ...]] = ("HexapodContinuous-v0",)
     bootstraps: ClassVar[bool] = False
 
     def _loss_weights(self, samples: SegmentSamples) -> th.Tensor:

@@ -14,14 +14,12 @@ id                           observation            actions     max_episode_step
 any Box-observation env in front of the tabular learners.
 """
 
-from sb3_traces.envs.cartpole import NoisyCartPoleBoxesEnv, NoisyCartPoleEnv
-from sb3_traces.envs.cartpole.env import MAX_EPISODE_STEPS as CARTPOLE_MAX_EPISODE_STEPS
-from sb3_traces.envs.discretize import DiscretizeObservation
-from sb3_traces.envs.hexapod.constants import MAX_EPISODE_STEPS as HEXAPOD_MAX_EPISODE_STEPS
-from sb3_traces.envs.hexapod.env import HexapodEnv
-from sb3_traces.envs.hexapod_gait import AlternatingTripodGait, alternating_tripod_gait
-from sb3_traces.envs.nonmarkov import NonMarkovEnv
+from sb3_traces.lazy_exports import lazy_exports
+from sb3_traces.envs import time_limits
 from sb3_traces.envs.registration import register_env
+
+CARTPOLE_MAX_EPISODE_STEPS = time_limits.CARTPOLE
+HEXAPOD_MAX_EPISODE_STEPS = time_limits.HEXAPOD
 
 register_env(
     "NoisyCartPole-v0",
@@ -63,3 +61,14 @@ __all__ = [
     "NonMarkovEnv",
     "alternating_tripod_gait",
 ]
+
+# the classes are imported when first used: registering the ids above loads no compiled dynamics
+__getattr__, __dir__ = lazy_exports(__name__, {
+    "AlternatingTripodGait": "sb3_traces.envs.hexapod_gait",
+    "DiscretizeObservation": "sb3_traces.envs.discretize",
+    "HexapodEnv": "sb3_traces.envs.hexapod.env",
+    "NoisyCartPoleBoxesEnv": "sb3_traces.envs.cartpole.env",
+    "NoisyCartPoleEnv": "sb3_traces.envs.cartpole.env",
+    "NonMarkovEnv": "sb3_traces.envs.nonmarkov",
+    "alternating_tripod_gait": "sb3_traces.envs.hexapod_gait",
+})

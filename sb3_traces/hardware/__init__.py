@@ -32,7 +32,8 @@ of what they report), :mod:`.serial_env`, :mod:`.estop`, :mod:`.traffic_log`, :m
 
 import serial
 
-from sb3_traces.envs.hexapod.constants import MAX_EPISODE_STEPS
+from sb3_traces.lazy_exports import lazy_exports
+from sb3_traces.envs import time_limits
 from sb3_traces.envs.registration import register_env
 
 _HANDLERS = "sb3_traces.hardware.urlhandler"
@@ -43,18 +44,8 @@ register_env(
     "HexapodSerial-v0",
     entry_point="sb3_traces.hardware.serial_env:HexapodSerialEnv",
     nondeterministic=True,
-    max_episode_steps=MAX_EPISODE_STEPS,  # as Hexapod-v0: a continuing task, truncated for reporting
+    max_episode_steps=time_limits.HEXAPOD,  # as Hexapod-v0: a continuing task, truncated for reporting
 )
-
-from sb3_traces.hardware.calibration import Calibration, ServoCalibration  # noqa: E402
-from sb3_traces.hardware.emulator import HexapodEmulator  # noqa: E402
-from sb3_traces.hardware.errors import (  # noqa: E402
-    GarbageReplyError, HardwareError, LinkLostError, PersistentBoardError, ResponseTimeoutError)
-from sb3_traces.hardware.odometry import (  # noqa: E402
-    BoardCounterMouse, EvdevMouse, PS2StreamMouse, find_mice, mounted)
-from sb3_traces.hardware.serial_env import HexapodSerialEnv  # noqa: E402
-from sb3_traces.hardware.servo_board import MaestroBoard, MiniSSCBoard  # noqa: E402
-from sb3_traces.hardware.urlhandler.protocol_hexapod import plug, unplug  # noqa: E402
 
 __all__ = [
     "BoardCounterMouse", "Calibration", "EvdevMouse", "GarbageReplyError", "HardwareError",
@@ -62,3 +53,25 @@ __all__ = [
     "PS2StreamMouse", "PersistentBoardError", "ResponseTimeoutError", "ServoCalibration", "find_mice",
     "mounted", "plug", "unplug",
 ]
+
+# imported when first used: registering the env above loads neither the drivers nor numba
+__getattr__, __dir__ = lazy_exports(__name__, {
+    "Calibration": "sb3_traces.hardware.calibration",
+    "ServoCalibration": "sb3_traces.hardware.calibration",
+    "HexapodEmulator": "sb3_traces.hardware.emulator",
+    "GarbageReplyError": "sb3_traces.hardware.errors",
+    "HardwareError": "sb3_traces.hardware.errors",
+    "LinkLostError": "sb3_traces.hardware.errors",
+    "PersistentBoardError": "sb3_traces.hardware.errors",
+    "ResponseTimeoutError": "sb3_traces.hardware.errors",
+    "BoardCounterMouse": "sb3_traces.hardware.odometry",
+    "EvdevMouse": "sb3_traces.hardware.odometry",
+    "PS2StreamMouse": "sb3_traces.hardware.odometry",
+    "find_mice": "sb3_traces.hardware.odometry",
+    "mounted": "sb3_traces.hardware.odometry",
+    "HexapodSerialEnv": "sb3_traces.hardware.serial_env",
+    "MaestroBoard": "sb3_traces.hardware.servo_board",
+    "MiniSSCBoard": "sb3_traces.hardware.servo_board",
+    "plug": "sb3_traces.hardware.urlhandler.protocol_hexapod",
+    "unplug": "sb3_traces.hardware.urlhandler.protocol_hexapod",
+})

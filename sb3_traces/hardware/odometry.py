@@ -32,13 +32,16 @@ EV_REL, REL_X, REL_Y = 0x02, 0x00, 0x01
 COUNTER_MODULUS = 1 << 14  # Get Position replies carry 14 bits
 
 
-def find_mice() -> list[str] | None:
+def find_mice() -> list[str]:
     """``"/dev/input/event5 (Logitech USB Optical Mouse)"`` for each readable input device that
-    reports relative X and Y motion; None when python-evdev is not installed."""
+    reports relative X and Y motion.
+
+    :raises ImportError: python-evdev is not installed, naming the extra that brings it
+    """
     try:
         import evdev
-    except ImportError:
-        return None
+    except ImportError as error:
+        raise ImportError(f"finding mice needs python-evdev ({error}): pip install 'sb3-traces[evdev]'") from error
     found = []
     for path in evdev.list_devices():
         try:

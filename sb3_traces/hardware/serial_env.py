@@ -100,9 +100,11 @@ MOUSE_CHOICES = (
 
 
 def _mouse_required() -> TypeError:
-    mice = find_mice()
-    found = ("python-evdev is not installed, so no mouse was looked for" if mice is None
-             else f"mice found: {', '.join(mice)}" if mice else "no readable evdev mouse was found")
+    try:
+        mice = find_mice()
+        found = f"mice found: {', '.join(mice)}" if mice else "no readable evdev mouse was found"
+    except ImportError:
+        found = "python-evdev is not installed, so no mouse was looked for"
     return TypeError("HexapodSerial-v0 needs mouse=, the odometry that turns the robot's motion into "
                      "rewards; one of:\n  " + "\n  ".join(MOUSE_CHOICES) + f"\n({found})")
 

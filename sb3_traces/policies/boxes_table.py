@@ -6,7 +6,7 @@ decides when the state enters it). The values change only at the end of a trial,
 (a box never tried) could change the action inside a visit; the held decision keeps the tie-break
 drawn on entry. ``held[s]`` is the action box ``s`` holds, -1 when none: ``boxes_act`` sets it on
 entry (when it breaks a tie), and the learner's step releases it when the state leaves the box or
-the trial ends (:func:`boxes_release`). **Interpretation:** with several envs sharing one table, a
+the trial ends (``common/box_visits.py``). **Interpretation:** with several envs sharing one table, a
 box's held tie-break is shared by the envs in it and released when any of them leaves.
 """
 
@@ -22,7 +22,6 @@ from gymnasium import spaces
 
 from sb3_traces.common.action_selection import GREEDY
 from sb3_traces.common.memory import check_allocation
-from sb3_traces.common.traces import CONTINUING
 from sb3_traces.policies.table_policy import TablePolicy
 
 BoxesTable = namedtuple("BoxesTable", "life usage totals constants held")
@@ -76,14 +75,6 @@ def boxes_act(table, s, mode, temperature, epsilon, u):
                 return b, True
             pick -= 1
     return first, True  # unreachable
-
-
-@numba.njit(cache=True, _nrt=False)
-def boxes_release(table, s, outcome, s_next):
-    """The visit to box ``s`` ends when the next state is another box or the trial ends: release
-    its held decision (the next entry decides afresh)."""
-    if s_next != s or outcome != CONTINUING:
-        table.held[s] = -1
 
 
 class BoxesTablePolicy(TablePolicy):

@@ -22,6 +22,8 @@ class PTrace(TabularAlgorithm):
     The rule in full: ``docs/algorithms.md``, "P-Trace".
     """
 
+    name: ClassVar[str] = "ptrace"
     step_function: ClassVar = p_trace_step
+    uses_traces: ClassVar[bool] = True
     default_relative_temperature: ClassVar[float] = 0.02  # docs/algorithms.md, "Defaults"
     default_learning_rate: ClassVar[float] = 0.05  # docs/algorithms.md, "Defaults"

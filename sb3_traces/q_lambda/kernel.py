@@ -21,7 +21,7 @@ Traces are never cut: Peng's Q(lambda) backs up the returns of the actions actua
 of on- and off-policy learning (experimentation sensitive when lambda > 0).
 
 Both are written as "1-step Q-learning of the current pair (``q_learning_update``) + the trace part
-of the earlier pairs" (see ``sarsa_lambda/eligibility.py``), so lambda = 0 is 1-step Q-learning.
+of the earlier pairs" (see ``common/eligibility_traces.py``), so lambda = 0 is 1-step Q-learning.
 At an episode end V(x_{t+1}) = 0 (termination) or the final observation's value (truncation, as in
 1-step Q-learning), and the traces are cleared.
 """
@@ -34,21 +34,21 @@ import numba
 import numpy as np
 
 from sb3_traces.common.action_selection import row_max
-from sb3_traces.common.traces import CONTINUING
-from sb3_traces.qlearning.kernel import q_learning_update
-from sb3_traces.sarsa_lambda.eligibility import (
+from sb3_traces.common.eligibility_traces import (
     allocate_eligibility,
     eligibility_clear,
     eligibility_decay_apply,
     eligibility_mark,
 )
+from sb3_traces.common.traces import CONTINUING
+from sb3_traces.qlearning.kernel import q_learning_update
 
 WATKINS = 0
 PENG = 1
 Q_LAMBDA_VARIANTS = {"watkins": WATKINS, "peng": PENG}
 
 QLambdaState = namedtuple("QLambdaState", "trace listed active n_active lam variant")
-QLambdaState.__doc__ = "Per-env Q(lambda) memory: the trace set (eligibility.py), lambda and the variant."
+QLambdaState.__doc__ = "Per-env Q(lambda) memory: the trace set (common/eligibility_traces.py), lambda and the variant."
 
 
 def allocate_q_lambda_state(n_envs: int, n_states: int, n_actions: int, lam: float, variant: int) -> QLambdaState:

@@ -5,8 +5,8 @@ from __future__ import annotations
 from typing import Any, ClassVar
 
 from sb3_traces.common.tabular_algorithm import TabularAlgorithm
+from sb3_traces.common.validation import check_lambda
 from sb3_traces.q_lambda.kernel import Q_LAMBDA_VARIANTS, QLambdaState, allocate_q_lambda_state, q_lambda_step
-from sb3_traces.sarsa_lambda.sarsa_lambda import check_lambda
 
 
 class QLambda(TabularAlgorithm):
@@ -35,8 +35,8 @@ class QLambda(TabularAlgorithm):
         values diverge; docs/algorithms.md, "Defaults")
     """
 
+    name: ClassVar[str] = "q_lambda"
     step_function: ClassVar = q_lambda_step
-    uses_traces: ClassVar[bool] = False
     default_relative_temperature: ClassVar[float] = 0.1  # docs/algorithms.md, "Defaults"
     default_learning_rate: ClassVar[float] = 0.1  # docs/algorithms.md, "Defaults"
 

@@ -17,6 +17,6 @@ class QLearning(TabularAlgorithm):
     and uses ``y = r`` at termination (``docs/algorithms.md``, "1-step Q-learning").
     """
 
+    name: ClassVar[str] = "qlearning"
     step_function: ClassVar = q_learning_step
     default_relative_temperature: ClassVar[float] = 0.01  # docs/algorithms.md, "Defaults"
-    uses_traces: ClassVar[bool] = False

@@ -19,5 +19,7 @@ class QTrace(TabularAlgorithm):
     The rule in full: ``docs/algorithms.md``, "Q-Trace".
     """
 
+    name: ClassVar[str] = "qtrace"
     step_function: ClassVar = q_trace_step
+    uses_traces: ClassVar[bool] = True
     default_relative_temperature: ClassVar[float] = 0.03  # docs/algorithms.md, "Defaults"

@@ -21,22 +21,22 @@ from collections import namedtuple
 import numba
 import numpy as np
 
-from sb3_traces.common.traces import CONTINUING
-from sb3_traces.qlearning.kernel import q_learning_update
-from sb3_traces.sarsa_lambda.eligibility import (
+from sb3_traces.common.eligibility_traces import (
     allocate_eligibility,
     eligibility_clear,
     eligibility_decay_apply,
     eligibility_mark,
     eligibility_zero_state,
 )
+from sb3_traces.common.traces import CONTINUING
+from sb3_traces.qlearning.kernel import q_learning_update
 
 SarsaLambdaState = namedtuple(
     "SarsaLambdaState",
     "trace listed active n_active lam replacing clearing pending pending_s pending_a pending_r",
 )
 SarsaLambdaState.__doc__ = (
-    "Per-env SARSA(lambda) memory: the trace set (eligibility.py), the constants lambda, replacing, "
+    "Per-env SARSA(lambda) memory: the trace set (common/eligibility_traces.py), the constants lambda, replacing, "
     "clearing (arrays over envs), and the pending transition (pending, pending_s/a/r)."
 )
 

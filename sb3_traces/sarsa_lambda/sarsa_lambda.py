@@ -5,16 +5,10 @@ from __future__ import annotations
 from typing import Any, ClassVar
 
 from sb3_traces.common.tabular_algorithm import TabularAlgorithm
+from sb3_traces.common.validation import check_lambda
 from sb3_traces.sarsa_lambda.kernel import SarsaLambdaState, allocate_sarsa_lambda_state, sarsa_lambda_step
 
 TRACE_KINDS = ("accumulating", "replacing")
-
-
-def check_lambda(lambda_: float, algorithm: str) -> float:
-    """lambda must lie in [0, 1] (0: 1-step backups; 1: Monte Carlo-like returns)."""
-    if not (0.0 <= float(lambda_) <= 1.0):
-        raise ValueError(f"{algorithm}: lambda_ must be in [0, 1], got {lambda_}. Sutton & Barto use e.g. 0.9.")
-    return float(lambda_)
 
 
 class SarsaLambda(TabularAlgorithm):
@@ -45,8 +39,8 @@ class SarsaLambda(TabularAlgorithm):
         docs/algorithms.md, "Defaults")
     """
 
+    name: ClassVar[str] = "sarsa_lambda"
     step_function: ClassVar = sarsa_lambda_step
-    uses_traces: ClassVar[bool] = False
     default_relative_temperature: ClassVar[float] = 0.05  # docs/algorithms.md, "Defaults"
     default_learning_rate: ClassVar[float] = 0.1  # docs/algorithms.md, "Defaults"
 

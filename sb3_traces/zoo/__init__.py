@@ -6,14 +6,13 @@
     python -m sb3_traces.zoo train --algo ctrace --env NonMarkov-v0 -n 5000 -optimize --n-trials 20
     python -m sb3_traces.zoo enjoy --algo ctrace --env Hexapod-v0 --no-render -n 1000
 
-:func:`register_with_zoo` adds every tabular learner of ``sb3_traces.registry.TABULAR_ALGOS``
-(``qlearning``, ``ptrace``, ``qtrace``, ``ctrace``, ``sarsa_lambda``, ``q_lambda``, ``ahc``,
-``boxes``) to rl-zoo3's ``ALGOS`` and their optuna samplers (:mod:`sb3_traces.zoo.samplers`) to its
-``HYPERPARAMS_SAMPLER``/``HYPERPARAMS_CONVERTER``, and the deep trace learners ``ctrace_dqn`` and
-``ptrace_dqn`` with DQN's sampler (they take every DQN hyper-parameter; their ``normalize``,
-``frame_stack`` and replay buffer work as DQN's); :func:`main` then runs rl-zoo3's own ``train``
-or ``enjoy`` with every rl-zoo3 option. For our algorithms it supplies two defaults rl-zoo3 cannot
-know: ``--conf-file sb3_traces.zoo.hyperparams.<algo>`` (hand-tuned settings per env, see
+:func:`register_with_zoo` adds every learner of ``sb3_traces.registry.LEARNERS`` to rl-zoo3's
+``ALGOS``: the tabular ones with their optuna samplers (:mod:`sb3_traces.zoo.samplers`, read off each
+class) in its ``HYPERPARAMS_SAMPLER``/``HYPERPARAMS_CONVERTER``, the deep trace learners
+(``ctrace_dqn``, ``ptrace_dqn``) with DQN's sampler (they take every DQN hyper-parameter; their
+``normalize``, ``frame_stack`` and replay buffer work as DQN's); :func:`main` then runs rl-zoo3's
+own ``train`` or ``enjoy`` with every rl-zoo3 option. For our algorithms it supplies two defaults
+rl-zoo3 cannot know: ``--conf-file sb3_traces.zoo.hyperparams.<algo>`` (settings per env, see
 :mod:`sb3_traces.zoo.hyperparams`) and, for ``enjoy``, ``--folder logs`` (where ``train`` saved,
 instead of rl-zoo3's hub download folder). Anything you pass yourself wins.
 
@@ -36,19 +35,18 @@ import sys
 from types import ModuleType
 from typing import Callable, Sequence
 
+from sb3_traces.envs.registration import check_env_id
 from sb3_traces.registry import DEEP_TRACE_ALGOS, TABULAR_ALGOS
-
-#: our algorithms rl-zoo3 learns to know (the deep ones search DQN's optuna space)
-OUR_ALGOS = {**TABULAR_ALGOS, **DEEP_TRACE_ALGOS}
+from sb3_traces.zoo.hyperparams import OUR_ALGOS, module_name
+from sb3_traces.zoo.samplers import SAMPLERS, convert_tabular_params
 
 #: rl-zoo3 scripts this wrapper runs
 COMMANDS = ("train", "enjoy")
 
-USAGE = """usage: python -m sb3_traces.zoo {train,enjoy} [rl-zoo3 options]
+USAGE = f"""usage: python -m sb3_traces.zoo {{train,enjoy}} [rl-zoo3 options]
 
-Runs rl-zoo3's own train/enjoy with sb3_traces' tabular algorithms (ctrace, ptrace, qtrace,
-qlearning, sarsa_lambda, q_lambda, ahc, boxes) and deep ones (ctrace_dqn, ptrace_dqn) added
-beside rl-zoo3's. Examples:
+Runs rl-zoo3's own train/enjoy with sb3_traces' tabular algorithms ({', '.join(TABULAR_ALGOS)})
+and deep ones ({', '.join(DEEP_TRACE_ALGOS)}) added beside rl-zoo3's. Examples:
   python -m sb3_traces.zoo train --algo ctrace --env Hexapod-v0 -n 20000
   python -m sb3_traces.zoo train --algo ctrace --env NonMarkov-v0 -n 5000 -optimize --n-trials 10
   python -m sb3_traces.zoo enjoy --algo ctrace --env Hexapod-v0 --no-render -n 1000
@@ -69,8 +67,6 @@ def register_with_zoo() -> ModuleType:
         raise ImportError(
             f"the rl-zoo3 integration needs rl-zoo3 and optuna ({error}): pip install 'sb3-traces[zoo]'"
         ) from error
-    from sb3_traces.zoo.samplers import SAMPLERS, convert_tabular_params
-
     rl_zoo3.utils.ALGOS.update(OUR_ALGOS)
     for name, sampler in SAMPLERS.items():
         zoo_hyperparams.HYPERPARAMS_SAMPLER[name] = sampler
@@ -95,11 +91,9 @@ def _option_value(args: Sequence[str], *names: str) -> str | None:
 
 def with_our_defaults(command: str, args: Sequence[str]) -> list[str]:
     """``args`` plus the defaults rl-zoo3 lacks for our algorithms (see the module docstring)."""
-    from sb3_traces.zoo.hyperparams import ALGORITHM_DEFAULTS, DEEP_MODULES, module_name
-
     args = list(args)
     algo = _option_value(args, "--algo")
-    if algo not in OUR_ALGOS or algo not in (*ALGORITHM_DEFAULTS, *DEEP_MODULES):
+    if algo not in OUR_ALGOS:
         return args
     if command == "train" and _option_value(args, "-conf", "--conf-file") is None:
         args += ["--conf-file", module_name(algo)]
@@ -125,9 +119,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     :return: the exit status (rl-zoo3's argparse exits with 2 on a bad option, e.g. an unknown
         ``--algo``, listing the valid ones)
     """
-    import sb3_traces  # noqa: F401  (registers the envs)
-    from sb3_traces.cli import UserError, check_env_id
-
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help"):
         print(USAGE)
@@ -141,7 +132,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         env_id = _option_value(args, "--env")
         if env_id is not None:
             check_env_id(env_id)
-    except (ImportError, UserError) as error:
+    except (ImportError, ValueError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
     saved_argv = sys.argv

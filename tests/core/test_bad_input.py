@@ -8,12 +8,21 @@ import pytest
 from stable_baselines3 import DQN
 
 from sb3_traces import CTrace, PTrace, QLearning
+from sb3_traces.common.observation import TABULAR_FORMS
 from tests.core.tiny_envs import RewardEnv, TwoStepMDP
 
 
 def test_box_observations_point_to_the_discretising_wrapper():
     with pytest.raises(TypeError, match="DiscretizeObservation"):
         CTrace(gym.make("CartPole-v1"))
+
+
+@pytest.mark.parametrize("box_env, table_env", sorted(TABULAR_FORMS.items()))
+def test_a_box_observation_env_of_ours_names_its_tabular_form(box_env, table_env):
+    assert isinstance(gym.spec(box_env).make().observation_space, gym.spaces.Box)
+    assert isinstance(gym.spec(table_env).make().observation_space, (gym.spaces.Discrete, gym.spaces.MultiDiscrete))
+    with pytest.raises(TypeError, match=f"'{table_env}' for '{box_env}'"):
+        CTrace(box_env)
 
 
 def test_non_discrete_actions_are_refused():

@@ -1,4 +1,4 @@
-"""The scale-free defaults: temperature='auto' and q_init='optimistic' (common/exploration.py)."""
+"""The scale-free defaults: temperature='auto' and q_init='optimistic' (common/scale_free.py)."""
 
 import warnings
 
@@ -8,7 +8,7 @@ import pytest
 
 import sb3_traces  # noqa: F401  (registers the envs)
 from sb3_traces import ALGOS, CTrace, PTrace, QLearning
-from sb3_traces.common.exploration import (
+from sb3_traces.common.scale_free import (
     TIED_TEMPERATURE,
     auto_temperature,
     discounted_run,

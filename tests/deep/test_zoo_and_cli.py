@@ -18,7 +18,7 @@ from sb3_traces.cli import main as cli_main
 from sb3_traces.registry import DEEP_TRACE_ALGOS
 from sb3_traces.zoo import with_our_defaults
 from sb3_traces.zoo.hyperparams import module_name
-from sb3_traces.zoo.hyperparams.ctrace_dqn import RL_ZOO_DQN_CARTPOLE
+from sb3_traces.ctrace_dqn.zoo_settings import RL_ZOO_DQN_CARTPOLE
 
 needs_zoo = pytest.mark.skipif(importlib.util.find_spec("rl_zoo3") is None, reason="rl-zoo3 is not installed")
 

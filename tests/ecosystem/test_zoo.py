@@ -20,7 +20,7 @@ import pytest
 from sb3_traces.registry import TABULAR_ALGOS
 from sb3_traces.zoo import _option_value, with_our_defaults
 from sb3_traces.zoo.hyperparams import for_algorithm, module_name
-from sb3_traces.zoo.samplers import SAMPLERS, convert_tabular_params, sample_boltzmann_params
+from sb3_traces.zoo.samplers import SAMPLERS, convert_tabular_params
 from tests.ecosystem.events import load_run, scalars
 
 # find_spec, not importorskip: importing rl-zoo3 here would patch TimeLimit for the whole session
@@ -185,7 +185,7 @@ def _emulated_port(env_id: str) -> dict:
 
 def test_sampler_gives_constructor_keywords():
     trial = optuna.trial.FixedTrial({"learning_rate": 0.3, "one_minus_gamma": 0.01, "relative_temperature": 0.2})
-    params = sample_boltzmann_params(trial, n_actions=0, n_envs=1, additional_args={})
+    params = SAMPLERS["ctrace"](trial, n_actions=0, n_envs=1, additional_args={})
     assert params == {"learning_rate": 0.3, "gamma": pytest.approx(0.99), "relative_temperature": 0.2}
     assert convert_tabular_params({"one_minus_gamma": 0.1, "temperature": 1.0}) == {"gamma": pytest.approx(0.9), "temperature": 1.0}
 

@@ -1,5 +1,6 @@
 """Mouse odometry: PS/2 packets, evdev events, board counters, mounting."""
 
+import sys
 from types import SimpleNamespace
 
 import pytest
@@ -10,7 +11,7 @@ from hypothesis import strategies as st
 from sb3_traces.hardware import ps2
 from sb3_traces.hardware.errors import LinkLostError
 from sb3_traces.hardware.odometry import (
-    EV_REL, REL_X, REL_Y, BoardCounterMouse, EvdevMouse, PS2StreamMouse, mounted)
+    EV_REL, REL_X, REL_Y, BoardCounterMouse, EvdevMouse, PS2StreamMouse, find_mice, mounted)
 
 
 def test_packet_layout_known_bytes():
@@ -121,3 +122,9 @@ def test_mounting(forward, expected):
 def test_mounting_rejects_unknown_axis():
     with pytest.raises(ValueError, match="forward must be one of"):
         mounted(None, "up")
+
+
+def test_find_mice_without_evdev_names_the_extra_instead_of_returning_none(monkeypatch):
+    monkeypatch.setitem(sys.modules, "evdev", None)  # import evdev raises ImportError
+    with pytest.raises(ImportError, match=r"pip install 'sb3-traces\[evdev\]'"):
+        find_mice()

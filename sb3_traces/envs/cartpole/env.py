@@ -25,6 +25,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.classic_control.cartpole import CartPoleEnv
 
+from sb3_traces.envs import time_limits
 from sb3_traces.envs.cartpole.boxes import N_BOXES, cartpole_box_unchecked
 from sb3_traces.envs.cartpole.dynamics import (
     NOISE_DRAWS_PER_STEP,
@@ -40,7 +41,7 @@ REWARD_MODES = ("failure", "survival")
 START_STATES = ("zero", "random")
 #: gymnasium CartPole's reset range, used for ``start_state="random"`` (robustness restarts).
 RANDOM_START_HALF_WIDTH = 0.05
-MAX_EPISODE_STEPS = 10_000
+MAX_EPISODE_STEPS = time_limits.CARTPOLE
 #: the noise of a step without noise (never read: the noise is off)
 _NO_DRAWS = np.zeros(NOISE_DRAWS_PER_STEP)
 

@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from sb3_traces.envs import time_limits
+
 # --- joint vector layout ------------------------------------------------------------------------
 ALPHA_A, BETA_A, ALPHA_B, BETA_B = 0, 1, 2, 3
 N_JOINTS = 4
@@ -36,7 +38,7 @@ CONTROL_PERIOD_S = 0.36
 
 #: Default TimeLimit for reporting: 1000 steps = 10 of the paper's 100-step performance windows
 #: (about 6 minutes of robot time); the task itself is continuing.
-MAX_EPISODE_STEPS = 1000
+MAX_EPISODE_STEPS = time_limits.HEXAPOD
 
 # --- observation boxes (docs/experiments.md: 4 ranges per continuous variable, 2 trigger flags) ------
 #: Inner edges of the 4 alpha ranges: back / back-of-centre / front-of-centre / front. A stroke's

@@ -22,18 +22,9 @@ compiled runner can reproduce an env step for step. The random walk's ground tru
 gamma < 1, so score them against the gamma they learnt with.
 """
 
+from sb3_traces.lazy_exports import lazy_exports
+from sb3_traces.envs import time_limits
 from sb3_traces.envs.registration import register_env
-from sb3_traces.envs.study import mountain_car, puddle_world, random_walk
-from sb3_traces.envs.study.grid import grid_cell, grid_index_2d
-from sb3_traces.envs.study.mountain_car import MountainCarEnv, MountainCarTabularEnv, mountain_car_step
-from sb3_traces.envs.study.puddle_world import (
-    PuddleWorldEnv,
-    PuddleWorldGridEnv,
-    is_goal,
-    puddle_penalty,
-    puddle_world_step,
-)
-from sb3_traces.envs.study.random_walk import RandomWalkEnv, exact_values, random_walk_step, rms_error
 
 __all__ = [
     "ENV_IDS",
@@ -57,24 +48,45 @@ _MODULE = "sb3_traces.envs.study"
 register_env(
     "PuddleWorld-v0",
     f"{_MODULE}.puddle_world:PuddleWorldEnv",
-    max_episode_steps=puddle_world.MAX_EPISODE_STEPS,
+    max_episode_steps=time_limits.PUDDLE_WORLD,
 )
 register_env(
     "PuddleWorldGrid-v0",
     f"{_MODULE}.puddle_world:PuddleWorldGridEnv",
-    max_episode_steps=puddle_world.MAX_EPISODE_STEPS,
+    max_episode_steps=time_limits.PUDDLE_WORLD,
 )
 register_env(
     "MountainCarTabular-v0",
     f"{_MODULE}.mountain_car:MountainCarTabularEnv",
-    max_episode_steps=mountain_car.MAX_EPISODE_STEPS,
+    max_episode_steps=time_limits.MOUNTAIN_CAR,
 )
 register_env(
     "RandomWalk21-v0",
     f"{_MODULE}.random_walk:RandomWalkEnv",
-    max_episode_steps=random_walk.MAX_EPISODE_STEPS,
+    max_episode_steps=time_limits.RANDOM_WALK,
     kwargs={"n_states": 21},
 )
 
 #: Every id this module registers (bare form; each also exists as ``sb3_traces/<id>``).
 ENV_IDS = ("PuddleWorld-v0", "PuddleWorldGrid-v0", "MountainCarTabular-v0", "RandomWalk21-v0")
+
+# the domains are imported when first used: registering the ids above loads no compiled dynamics
+__getattr__, __dir__ = lazy_exports(__name__, {
+    "mountain_car": "sb3_traces.envs.study.mountain_car",
+    "puddle_world": "sb3_traces.envs.study.puddle_world",
+    "random_walk": "sb3_traces.envs.study.random_walk",
+    "grid_cell": "sb3_traces.envs.study.grid",
+    "grid_index_2d": "sb3_traces.envs.study.grid",
+    "MountainCarEnv": "sb3_traces.envs.study.mountain_car",
+    "MountainCarTabularEnv": "sb3_traces.envs.study.mountain_car",
+    "mountain_car_step": "sb3_traces.envs.study.mountain_car",
+    "PuddleWorldEnv": "sb3_traces.envs.study.puddle_world",
+    "PuddleWorldGridEnv": "sb3_traces.envs.study.puddle_world",
+    "is_goal": "sb3_traces.envs.study.puddle_world",
+    "puddle_penalty": "sb3_traces.envs.study.puddle_world",
+    "puddle_world_step": "sb3_traces.envs.study.puddle_world",
+    "RandomWalkEnv": "sb3_traces.envs.study.random_walk",
+    "exact_values": "sb3_traces.envs.study.random_walk",
+    "random_walk_step": "sb3_traces.envs.study.random_walk",
+    "rms_error": "sb3_traces.envs.study.random_walk",
+})

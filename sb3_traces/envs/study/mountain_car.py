@@ -36,6 +36,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.classic_control.mountain_car import MountainCarEnv as _GymMountainCar
 
+from sb3_traces.envs import time_limits
 from sb3_traces.envs.study.grid import check_bins, grid_index_2d
 
 _GYM = _GymMountainCar()
@@ -50,7 +51,7 @@ GRAVITY = float(_GYM.gravity)
 START_LOW, START_HIGH = -0.6, -0.4
 STEP_REWARD = -1.0
 #: Time limit of ``MountainCarTabular-v0``: 5 x gymnasium's 200 (see ``sb3_traces.envs.study``).
-MAX_EPISODE_STEPS = 1000
+MAX_EPISODE_STEPS = time_limits.MOUNTAIN_CAR
 del _GYM
 
 

@@ -44,6 +44,7 @@ import numba
 import numpy as np
 from gymnasium import spaces
 
+from sb3_traces.envs import time_limits
 from sb3_traces.envs.study.grid import check_bins, grid_index_2d
 
 STEP = 0.05
@@ -53,7 +54,7 @@ STEP_REWARD = -1.0
 PUDDLE_PENALTY_SCALE = 400.0
 PUDDLE_RADIUS = 0.1
 #: Time limit of the registered ids (RLPy's episode cap).
-MAX_EPISODE_STEPS = 1000
+MAX_EPISODE_STEPS = time_limits.PUDDLE_WORLD
 #: Each puddle's axis segment as (x0, y0, x1, y1).
 PUDDLES = np.array([[0.1, 0.75, 0.45, 0.75], [0.45, 0.4, 0.45, 0.8]], dtype=np.float64)
 #: Action -> (dx, dy) before noise, in Sutton's order: up, down, right, left.

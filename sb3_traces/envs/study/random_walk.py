@@ -31,11 +31,13 @@ import numba
 import numpy as np
 from gymnasium import spaces
 
+from sb3_traces.envs import time_limits
+
 N_STATES = 21
 LEFT_REWARD = -1.0
 RIGHT_REWARD = 1.0
 #: Time limit of ``RandomWalk21-v0``; P(an episode lasts this long) < 1e-40, so it never binds.
-MAX_EPISODE_STEPS = 10_000
+MAX_EPISODE_STEPS = time_limits.RANDOM_WALK
 
 
 @numba.njit(cache=True)

@@ -1,5 +1,5 @@
-"""Eligibility traces e(s, a) with a list of the pairs that carry one, shared by SARSA(lambda) and
-Watkins'/Peng's Q(lambda) (Sutton & Barto 1998, ch. 7).
+"""Eligibility traces e(s, a) with a list of the pairs that carry one (Sutton & Barto 1998, ch. 7):
+the traces of SARSA(lambda) and Watkins'/Peng's Q(lambda); AHC and BOXES use the listing alone.
 
 A trace set is any namedtuple with the fields ``trace`` (float, (n_envs, n_pairs)), ``listed``
 (bool, (n_envs, n_pairs)), ``active`` (int, (n_envs, n_pairs)) and ``n_active`` (int, (n_envs,)),
