@@ -9,8 +9,9 @@ of *all* the package's sources: any edit recompiles everything that depends on t
 nothing stale is ever loaded.
 
 :func:`install` puts the locators in front of numba's own, and makes an index that no longer
-unpickles (it names a type since removed) a cache miss; ``sb3_traces/__init__.py`` calls it before
-any compiled function is defined (numba picks a function's locator when it is decorated).
+unpickles (it names a type since removed) a cache miss; ``sb3_traces/__init__.py`` has it run
+when numba is first imported (:mod:`sb3_traces.compile_cache_hook`), before any compiled function
+is defined (numba picks a function's locator when it is decorated).
 """
 
 from __future__ import annotations

@@ -60,3 +60,18 @@ def test_the_learners_and_the_registry_import_on_first_use():
     assert sb3_traces.ALGOS is sb3_traces.registry.ALGOS
     with pytest.raises(AttributeError, match="no attribute 'NoSuchLearner'"):
         sb3_traces.NoSuchLearner  # noqa: B018
+
+
+def test_the_compile_cache_is_installed_when_numba_is_first_imported():
+    """numba picks a function's cache locator when it is decorated: the package's own locators must
+    be in place although ``import sb3_traces`` no longer imports numba."""
+    code = """
+import sys
+import sb3_traces
+assert "numba" not in sys.modules
+from sb3_traces.common.traces import CONTINUING  # the first compiled module: imports numba
+from sb3_traces.common import action_selection
+print(type(action_selection.row_max._cache._impl.locator).__name__)
+"""
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip().startswith("Package"), result.stdout
