@@ -22,7 +22,7 @@ def run_one(key):
     return {"seed_squared": key["seed"] ** 2}
 records = run_sweep(run_one, make_grid(["ctrace"], ["NonMarkov-v0"], seeds=range(2)), "sweep.jsonl",
                     backend="ray", ray_init_kwargs={"num_cpus": 1, "include_dashboard": False}, progress_bar=False)
-assert [record["seed_squared"] for record in records] == [0, 1], records
+assert [record["result"]["seed_squared"] for record in records] == [0, 1], records
 print("ray sweep done")
 """
 
