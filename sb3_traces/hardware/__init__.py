@@ -19,7 +19,8 @@ prints the env arguments to use; or, inside one Python process, plug an emulator
 and open it as ``hexapod://NAME``::
 
     from sb3_traces.hardware import HexapodEmulator, plug
-    plug("bench", HexapodEmulator(time_scale=10.0))   # a robot ten times faster than real time
+    # a robot ten times faster than real time, its Serial timeout 1 s of real time
+    plug("bench", HexapodEmulator(time_scale=10.0, serial_timeout=10.0))
     env = gymnasium.make("HexapodSerial-v0", port="hexapod://bench", mouse="hexapod://bench/mouse",
                          control_period=0.036, reset_duration=0.2, settle_timeout=0.3)
 

@@ -26,7 +26,8 @@ random walk, whatever the host's polling rate).
 Faults for tests: :attr:`pending_output` (bytes sent at the next host transfer, ahead of any
 reply: stale bytes after a write, garbage in front of a query's reply), :attr:`silent` (drop
 replies: read timeouts, or a one-way fault when the board still hears), :attr:`reply_delay`
-(replies sent that many ``clock`` seconds late: :meth:`late_output` releases them),
+(replies sent that many ``clock`` seconds late, in order, as on a serial line: a later reply
+never overtakes an earlier one; :meth:`late_output` releases them),
 :attr:`reply_filter` (rewrite any reply: corrupted bytes), :attr:`errors` (set flags by hand).
 What the board saw is counted in :attr:`command_counts` (per command byte) and
 :attr:`watchdog_trips`. Reach it through ``hexapod://name`` (:mod:`sb3_traces.hardware.urlhandler`)
@@ -206,8 +207,9 @@ class HexapodEmulator:
             if self.pending_output:  # injected bytes go out with the next transfer
                 out = self.pending_output + out
                 self.pending_output = bytearray()
-            if self.reply_delay > 0 and out:
-                self._late.append((self.clock() + self.reply_delay, bytes(out)))
+            if (self.reply_delay > 0 or self._late) and out:  # a line keeps its order: never overtake
+                due = max([self.clock() + self.reply_delay] + [at for at, _ in self._late])
+                self._late.append((due, bytes(out)))
                 return b""
             return bytes(out)
 

@@ -1,27 +1,33 @@
-"""Software e-stop on Ctrl-C and at interpreter exit, for every live hardware env.
+"""Software e-stop on Ctrl-C, SIGTERM, SIGHUP and at interpreter exit, for every live hardware env.
 
 Exceptions inside the env's own methods e-stop there; an unhandled exception anywhere else
 (a learner or callback bug) ends the interpreter, and the exit hook sends the robots home.
 
-Ctrl-C anywhere (inside ``learn()``, between steps, in user code) first sends every open robot
-home, then behaves as before (the previous SIGINT handler runs, normally raising
-``KeyboardInterrupt``). The board's own serial-timeout watchdog covers what software cannot
-(a killed process, a hung machine).
+While at least one env is open, SIGINT (Ctrl-C), SIGTERM (``kill``, ``systemctl stop``, a job
+scheduler, a container stop) and SIGHUP (a closed terminal) first send every open robot home,
+then do what they did before: the previous handler runs (Ctrl-C normally raises
+``KeyboardInterrupt``), or, where the previous disposition was the default, the signal is
+delivered again with it and ends the process as that signal does. A signal that was ignored
+stays ignored. When the last env closes, the previous handlers are put back. SIGKILL cannot
+be caught: only the board's own Serial timeout sends the servos home after it.
 """
 
 from __future__ import annotations
 
 import atexit
 import logging
+import os
 import signal
 import threading
 import weakref
 from typing import Any
 
 logger = logging.getLogger(__name__)
+#: The signals that e-stop; SIGHUP does not exist on Windows.
+STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name))
 _live: "weakref.WeakSet[Any]" = weakref.WeakSet()
-_previous_handler: Any = None
-_installed = False
+_previous: dict[int, Any] = {}  # signal -> the handler it had before ours
+_exit_hook_installed = False
 
 
 def stop_all() -> None:
@@ -33,24 +39,52 @@ def stop_all() -> None:
             logger.exception("e-stop of %r failed", env)
 
 
-def _on_sigint(signum: int, frame: Any) -> None:
+def _on_signal(signum: int, frame: Any) -> None:
     stop_all()
-    if callable(_previous_handler):
-        _previous_handler(signum, frame)
-    else:
+    previous = _previous.get(signum, signal.SIG_DFL)
+    if callable(previous):
+        previous(signum, frame)
+    elif signum == signal.SIGINT:
         raise KeyboardInterrupt
+    else:  # the default action (terminate): restore it and let the signal do it
+        restore_handlers()
+        os.kill(os.getpid(), signum)
+
+
+def install_handlers() -> None:
+    """Put :func:`_on_signal` in front of every stop signal's handler (main thread only, once)."""
+    if _previous or threading.current_thread() is not threading.main_thread():
+        return
+    for signum in STOP_SIGNALS:
+        previous = signal.getsignal(signum)
+        if previous is signal.SIG_IGN or previous is None:  # ignored (or set outside Python): leave it
+            continue
+        _previous[signum] = previous
+        signal.signal(signum, _on_signal)
+
+
+def restore_handlers() -> None:
+    """Give every stop signal back the handler it had before :func:`install_handlers`."""
+    if threading.current_thread() is not threading.main_thread():
+        return
+    while _previous:
+        signum, previous = _previous.popitem()
+        if signal.getsignal(signum) is _on_signal:  # someone else's later handler stays
+            signal.signal(signum, previous)
 
 
 def register(env: Any) -> None:
-    """Track ``env`` (weakly); installs the SIGINT hook once, when called from the main thread."""
-    global _installed, _previous_handler
+    """Track ``env`` (weakly); installs the signal handlers and the exit hook while any is open."""
+    global _exit_hook_installed
     _live.add(env)
-    if not _installed and threading.current_thread() is threading.main_thread():
-        _previous_handler = signal.getsignal(signal.SIGINT)
-        signal.signal(signal.SIGINT, _on_sigint)
+    install_handlers()
+    if not _exit_hook_installed:
         atexit.register(stop_all)
-        _installed = True
+        _exit_hook_installed = True
 
 
 def unregister(env: Any) -> None:
+    """Stop tracking ``env``; the last one closed restores the previous signal handlers."""
     _live.discard(env)
+    if not _live:
+        restore_handlers()

@@ -40,8 +40,9 @@ Faults (each one ends in a known state, never in a silently wrong reading):
 Reset moves slowly (``reset_duration``) to a neutral stance: alphas centred, feet down, and with
 a read-back board waits (``settle_timeout``) until the servos report they are there.
 E-stop (Go Home, then servos off when ``estop="off"``) on :meth:`close`, on any exception
-raised inside the env, on Ctrl-C anywhere, at exit (:mod:`.estop`), and when the env is garbage
-collected. An exception *outside* the env (say in a notebook cell) leaves it open: use it as a
+raised inside the env, on Ctrl-C, SIGTERM or SIGHUP anywhere, at exit (:mod:`.estop`), and when
+the env is garbage collected. A board that reports its Serial timeout off (only the in-process
+emulator can) gives one ``RuntimeWarning``: after a SIGKILL nothing else sends the servos home. An exception *outside* the env (say in a notebook cell) leaves it open: use it as a
 context manager (``with gym.make("HexapodSerial-v0", ...) as env:``) or call ``close()``, and
 set the board's Serial timeout, which sends the servos home whenever the host falls silent.
 """
@@ -286,6 +287,7 @@ class HexapodSerialEnv(gym.Env):
         self.max_step_counts = max_step_counts(self.params)
         self.mini_ssc = {"center_us": mini_ssc_center_us, "range_us": mini_ssc_range_us}
         self._log_file = open(traffic_log, "a") if traffic_log is not None else None
+        self._warned_watchdog_off = False
 
         self.board: MaestroBoard | MiniSSCBoard | None = None
         self.odometry: Any = None
@@ -313,12 +315,29 @@ class HexapodSerialEnv(gym.Env):
                                       detect_baud=self.detect_baud, reply_timeout=self.reply_timeout,
                                       position_limits=limits)
             self._retry(self.board.errors)  # clears old flags and proves the board answers
+            self._check_watchdog(port)
         else:
             servos = self.calibration.servos
             self.board = MiniSSCBoard(port, channels, [(s.min_us, s.max_us) for s in servos],
                                       neutral_us=[s.neutral_us for s in servos],
                                       reply_timeout=self.reply_timeout, **self.mini_ssc)
         self.odometry = self._open_odometry()
+
+    def _check_watchdog(self, port: Any) -> None:
+        """Warn once if the board reports its Serial timeout off (only an emulator can tell):
+        after a SIGKILL or a hung host nothing else sends the servos home."""
+        try:
+            reported = getattr(port, "board_serial_timeout", None)
+        except (serial.SerialException, OSError):
+            return
+        if reported is None or reported > 0 or self._warned_watchdog_off:
+            return
+        self._warned_watchdog_off = True
+        warnings.warn(
+            f"the board on {self.port_url} reports its Serial timeout off: if this process is killed (SIGKILL) or "
+            "hangs, the servos keep their last pulses. Set it (Maestro Control Center, Serial Settings; 1 s suits "
+            "the default control_period), or serve the emulator without --serial-timeout 0", RuntimeWarning,
+            stacklevel=2)
 
     def _open_odometry(self) -> Any:
         spec = self.mouse_spec

@@ -26,6 +26,7 @@ import os
 import select
 import signal
 import sys
+import threading
 import tty
 from typing import Any, Iterator, Sequence
 
@@ -38,6 +39,8 @@ POLL_S = 0.005  # the mouse stream is refreshed at least this often
 #: The env's defaults that fast mode scales with the emulator's time.
 SCALED_DEFAULTS = {name: inspect.signature(HexapodSerialEnv).parameters[name].default
                    for name in ("control_period", "reset_duration", "settle_timeout")}
+#: The board Serial timeout the env assumes (real seconds): the emulator's default watchdog.
+ENV_SERIAL_TIMEOUT = inspect.signature(HexapodSerialEnv).parameters["board_serial_timeout"].default
 
 
 def env_kwargs(emulator: HexapodEmulator, board: str, mouse: str, calibration: str | None = None) -> dict[str, Any]:
@@ -100,13 +103,13 @@ def _send(fd: int, data: bytes) -> None:
 
 
 def serve(emulator: HexapodEmulator, board_link: str | None = None, mouse_link: str | None = None,
-          calibration: str | None = None) -> None:
-    """Serve ``emulator`` until SIGTERM/SIGINT (module docstring)."""
+          calibration: str | None = None, stop: threading.Event | None = None) -> None:
+    """Serve ``emulator`` until SIGTERM/SIGINT, or until ``stop`` is set (module docstring)."""
     warm_up()  # before the tty appears: a client may connect at once
     with _pty(board_link) as (board, board_path), _pty(mouse_link) as (mouse, mouse_path):
         kwargs = env_kwargs(emulator, board_link or board_path, mouse_link or mouse_path, calibration)
         _announce(kwargs, board_path, mouse_path)
-        while True:
+        while stop is None or not stop.is_set():
             readable, _, _ = select.select([board], [], [], POLL_S)
             reply = b""
             if readable:
@@ -132,8 +135,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--crc", action="store_true", help="require CRC-7 on every command")
     parser.add_argument("--device-number", type=int, default=12, help="Pololu-protocol device number")
     parser.add_argument("--detect-baud", action="store_true", help='serial mode "UART, detect baud rate"')
-    parser.add_argument("--serial-timeout", type=float, default=0.0,
-                        help="the board's watchdog, emulated seconds without a valid command (0: off)")
+    parser.add_argument("--serial-timeout", type=float, default=None,
+                        help="the board's watchdog, emulated seconds without a valid command (0: off); default: "
+                             f"the {ENV_SERIAL_TIMEOUT:g} s of real time HexapodSerial-v0 assumes "
+                             "(board_serial_timeout), i.e. that times --time-scale")
     parser.add_argument("--home", choices=("off", "neutral"), default="off", help="channels' home setting")
     parser.add_argument("--no-counters", action="store_true",
                         help="a stock board: no mouse counters on channels 22 and 23 (only the PS/2 mouse tty)")
@@ -148,7 +153,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     calibration = Calibration.load(args.calibration) if args.calibration else None
     emulator = HexapodEmulator(calibration, crc=args.crc, device_number=args.device_number,
                                detect_baud=args.detect_baud,
-                               serial_timeout=args.serial_timeout, home=args.home, seed=args.seed,
+                               serial_timeout=(ENV_SERIAL_TIMEOUT * args.time_scale if args.serial_timeout is None
+                                               else args.serial_timeout), home=args.home, seed=args.seed,
                                noise_scale=args.noise_scale, time_scale=args.time_scale,
                                counter_channels=None if args.no_counters else (22, 23))
     signal.signal(signal.SIGTERM, _stop)

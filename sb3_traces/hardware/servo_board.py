@@ -8,12 +8,21 @@ How pyserial behaves, and what the driver does about it:
   :class:`~sb3_traces.hardware.errors.ResponseTimeoutError`. Every wait is bounded.
 - A vanished device raises ``serial.SerialException`` (a subclass of ``OSError`` is also possible
   from the OS): both become :class:`~sb3_traces.hardware.errors.LinkLostError`.
-- Bytes left over from an earlier, timed-out query would be misread as this query's reply: the
-  input buffer is drained (and counted in ``stale_bytes``) before every query, and after a
-  timeout whatever arrives within one more ``reply_timeout`` is discarded too (``late_bytes``): a
-  reply that comes just too late would otherwise be taken by the next query as its own.
+- Bytes left over from an earlier query would be misread as this query's reply: the input
+  buffer is drained (and counted in ``stale_bytes``) before every query. A reply that comes
+  after its query timed out can come at any time, so no fixed discard window is enough: after a
+  timeout (or garbage) the link is *distrusted* (``trusted`` False) and the next query first
+  proves it. The line is drained until it has been quiet for ``quiet_time`` (default one
+  ``reply_timeout``; every discarded byte counts in ``late_bytes``), then a query whose answer
+  is known is sent (on a Maestro, Get Moving State: exactly one byte, 0 or 1, where every
+  other reply is two bytes) and the line must stay quiet for ``quiet_time`` after its answer.
+  A serial line keeps its order, so once the proof's own answer has come, every late reply has
+  come before it; one that arrived with it makes the proof fail (a wrong byte or an extra
+  byte), and the link stays distrusted until a proof passes. No reply read while the link is
+  distrusted is ever taken for a query's answer.
 - Bytes that arrive in time can still be wrong (noise in front of a reply): a Get Position reply
-  outside the calibrated pulse range (``position_limits``) is garbage, not a position.
+  outside the calibrated pulse range (``position_limits``) is garbage, not a position (and the
+  link is distrusted, as after a timeout).
 """
 
 from __future__ import annotations
@@ -29,6 +38,8 @@ from sb3_traces.hardware import maestro, mini_ssc
 from sb3_traces.hardware.errors import GarbageReplyError, LinkLostError, ResponseTimeoutError
 
 logger = logging.getLogger(__name__)
+#: A distrusted line that is never quiet this many quiet times running is garbage, not late replies.
+DRAIN_LIMIT = 20
 
 
 def read_exact(port: Any, size: int, timeout: float) -> bytes:
@@ -64,16 +75,22 @@ class ServoBoard:
     #: Appended to a timeout's message: why this kind of board may say nothing at all.
     silent_causes = ""
 
-    def __init__(self, port: Any, channels: Sequence[int], *, reply_timeout: float = 0.1):
+    def __init__(self, port: Any, channels: Sequence[int], *, reply_timeout: float = 0.1,
+                 quiet_time: float | None = None):
         if getattr(port, "timeout", 0) is None:
             raise ValueError("open the port with a read timeout (timeout=None would block forever)")
         if reply_timeout <= 0:
             raise ValueError(f"reply_timeout must be positive, got {reply_timeout}")
+        if quiet_time is not None and not quiet_time > 0:
+            raise ValueError(f"quiet_time must be positive seconds, got {quiet_time}")
         self.port = port
         self.channels = [int(c) for c in channels]
         self.reply_timeout = reply_timeout
+        self.quiet_time = reply_timeout if quiet_time is None else quiet_time
+        self.trusted = True  # False after a timeout or garbage, until a link proof passes
         self.stale_bytes = 0
         self.late_bytes = 0
+        self.link_proofs = 0
 
     def _write(self, data: bytes) -> None:
         try:
@@ -82,6 +99,8 @@ class ServoBoard:
             raise LinkLostError(f"serial link lost while writing: {exc}") from exc
 
     def _query(self, command: bytes, reply_size: int) -> bytes:
+        if not self.trusted:
+            self._prove_link()
         try:
             waiting = self.port.in_waiting
             if waiting:
@@ -91,23 +110,67 @@ class ServoBoard:
         except (serial.SerialException, OSError) as exc:
             raise LinkLostError(f"serial link lost: {exc}") from exc
         self._write(command)
+        return self._read_reply(reply_size)
+
+    def _read_reply(self, size: int) -> bytes:
+        """``size`` reply bytes; a timeout distrusts the link and says why a board may be silent."""
         try:
-            return read_exact(self.port, reply_size, self.reply_timeout)
+            return read_exact(self.port, size, self.reply_timeout)
         except ResponseTimeoutError as exc:
-            self._discard_late_reply()
+            self.trusted = False
             raise ResponseTimeoutError(f"{exc}{'; ' + self.silent_causes if self.silent_causes else ''}") from None
 
-    def _discard_late_reply(self) -> None:
-        """Discard what arrives within one ``reply_timeout`` after a timeout (module docstring)."""
-        deadline = time.monotonic() + self.reply_timeout
+    def _garbage(self, message: str) -> GarbageReplyError:
+        """Garbage on the line: distrust the link (module docstring) and say what was wrong."""
+        self.trusted = False
+        return GarbageReplyError(message)
+
+    def _link_proof(self) -> tuple[bytes, int, Any] | None:
+        """(command, reply size, test of the reply) of a query whose answer is known; None for a
+        board that never answers."""
+        return None
+
+    def _receive_for(self, seconds: float) -> bytes:
+        """Everything that arrives within ``seconds``."""
+        deadline, data = time.monotonic() + seconds, bytearray()
         try:
             while time.monotonic() < deadline:
-                late = self.port.read(max(1, self.port.in_waiting))  # waits at most the port's timeout
-                if late:
-                    self.late_bytes += len(late)
-                    logger.warning("discarded %d byte(s) arriving after a reply timeout: %s", len(late), late.hex(" "))
+                data += self.port.read(max(1, self.port.in_waiting))  # waits at most the port's timeout
         except (serial.SerialException, OSError) as exc:
             raise LinkLostError(f"serial link lost: {exc}") from exc
+        return bytes(data)
+
+    def _drain_until_quiet(self) -> None:
+        """Discard what arrives until the line has been quiet for ``quiet_time`` (bounded)."""
+        give_up = time.monotonic() + DRAIN_LIMIT * self.quiet_time
+        while True:
+            late = self._receive_for(self.quiet_time)
+            if not late:
+                return
+            self.late_bytes += len(late)
+            logger.warning("discarded %d late byte(s) while the link was distrusted: %s", len(late), late.hex(" "))
+            if time.monotonic() >= give_up:
+                raise self._garbage(f"the line did not fall quiet for {self.quiet_time:.3f} s within "
+                                    f"{DRAIN_LIMIT * self.quiet_time:.1f} s: a stream of bytes nobody asked for "
+                                    "(wrong baud rate, or another sender on the line)")
+
+    def _prove_link(self) -> None:
+        """Drain, then a query with a known answer, then quiet: the link is trusted again."""
+        proof = self._link_proof()
+        if proof is None:
+            self.trusted = True
+            return
+        command, size, valid = proof
+        self._drain_until_quiet()
+        self._write(command)
+        answer = self._read_reply(size)  # a timeout leaves the link distrusted
+        after = self._receive_for(self.quiet_time)
+        self.link_proofs += 1
+        if after or not valid(answer):
+            self.late_bytes += len(answer) + len(after)
+            raise self._garbage(f"the link proof expected a known {size}-byte answer and got "
+                                f"{(answer + after).hex(' ')}: late replies still on the line")
+        self.trusted = True
 
     def set_pulses(self, quarter_us: Sequence[int]) -> None:
         """Command every servo (calibration order) to a pulse in quarter-us; 0 means off."""
@@ -168,6 +231,10 @@ class MaestroBoard(ServoBoard):
     def _frame(self, command: bytes) -> bytes:
         return maestro.frame(command, crc=self.crc, device_number=self.device_number)
 
+    def _link_proof(self) -> tuple[bytes, int, Any]:
+        """Get Moving State: one byte, 0 or 1 (every other query here answers two bytes)."""
+        return self._frame(maestro.get_moving_state()), 1, lambda answer: answer in (b"\x00", b"\x01")
+
     def set_pulses(self, quarter_us: Sequence[int]) -> None:
         self._write(b"".join(self._frame(maestro.set_target(c, int(q))) for c, q in zip(self.channels, quarter_us)))
 
@@ -177,13 +244,13 @@ class MaestroBoard(ServoBoard):
         try:
             return maestro.decode_position(reply)
         except ValueError as exc:
-            raise GarbageReplyError(str(exc)) from exc
+            raise self._garbage(str(exc)) from exc
 
     def read_pulses(self) -> np.ndarray:
         pulses = np.array([self.get_position(c) for c in self.channels], dtype=np.int64)
         for channel, pulse, (low, high) in zip(self.channels, pulses, self.position_limits or ()):
             if pulse != 0 and not low <= pulse <= high:
-                raise GarbageReplyError(
+                raise self._garbage(
                     f"Get Position of channel {channel} answered {pulse} quarter-us, outside its calibrated "
                     f"{low}..{high}: garbage on the line, or the board's home pulse for it lies outside the "
                     "calibration (set it inside, or Off)")
@@ -194,7 +261,7 @@ class MaestroBoard(ServoBoard):
         try:
             return maestro.decode_errors(reply)
         except ValueError as exc:
-            raise GarbageReplyError(str(exc)) from exc
+            raise self._garbage(str(exc)) from exc
 
     def go_home(self) -> None:
         self._write(self._frame(maestro.go_home()))

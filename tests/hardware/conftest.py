@@ -12,6 +12,7 @@ from sb3_traces.hardware.urlhandler.protocol_hexapod import plug, unplug
 from tests.hardware.emulated import FAST
 
 _names = itertools.count()
+WATCHDOG_NEVER_FIRES_S = 1e6  # emulated seconds
 
 
 class ManualClock:
@@ -37,6 +38,8 @@ def bench(request):
     def make(**kwargs):
         name = f"bench{next(_names)}"
         names.append(name)
+        # the watchdog on (the env warns about a board without one), too long to fire in a test
+        kwargs.setdefault("serial_timeout", WATCHDOG_NEVER_FIRES_S)
         return f"hexapod://{name}", plug(name, HexapodEmulator(**kwargs))
 
     yield make

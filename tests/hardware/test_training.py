@@ -126,7 +126,7 @@ def test_ctrace_learns_over_a_real_pty_with_the_arguments_the_emulator_prints(pt
     kwargs = _printed_env_kwargs(server)
     assert kwargs == {"port": str(directory / "board"), "mouse": str(directory / "mouse"),
                       "control_period": 0.01, "reset_duration": round(2.0 / 36, 6),
-                      "settle_timeout": round(3.0 / 36, 6), "board_serial_timeout": 0.0}
+                      "settle_timeout": round(3.0 / 36, 6), "board_serial_timeout": 1.0}
     assert any(line.startswith('python: gymnasium.make("sb3_traces:HexapodSerial-v0", port=') for line in server.printed)
     env = gym.make("HexapodSerial-v0", **kwargs)  # exactly as printed
     try:

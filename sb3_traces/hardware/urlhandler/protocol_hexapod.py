@@ -107,6 +107,12 @@ class Serial(SerialBase):
             self._rx += socket.emulator.late_output()  # replies the emulator was told to delay
 
     @property
+    def board_serial_timeout(self) -> float:
+        """The emulated board's Serial timeout in real seconds (0: off); a real port cannot tell."""
+        emulator = self._live().emulator
+        return emulator.serial_timeout / emulator.time_scale
+
+    @property
     def in_waiting(self) -> int:
         self._pull(self._live())
         return len(self._rx)
