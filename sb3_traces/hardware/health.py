@@ -11,12 +11,14 @@
   or with a finer mouse (``counts_per_mm`` = counts per inch / 25.4), set them.
 - :class:`SilentMouseWatch`: servos that keep moving while the mouse reads exactly zero mean the
   odometry is not connected to the floor (a wrong device, counters the board does not have).
-- :class:`ErrorStreak`: board errors on every check in a row are a setting that disagrees, not
-  noise on the line; the env ends the episode after ``limit`` of them and stops if they outlive
-  a reset.
+- :class:`ErrorStreak`: board errors on every check in a row, or on half the checks of a long
+  window, are a setting that disagrees, not noise on the line; the env ends the episode after
+  ``limit`` in a row (or that rate) and stops if they outlive a reset.
 """
 
 from __future__ import annotations
+
+import collections
 
 import numpy as np
 
@@ -60,36 +62,55 @@ class SilentMouseWatch:
 
 
 class ErrorStreak:
-    """Board error checks in a row that found flags set.
+    """Board error checks that found flags set: in a row, or at a high rate.
 
-    :param limit: K, the checks in a row after which the errors count as persistent
+    :param limit: K, the checks in a row after which the errors count as persistent; also, errors
+        on at least half of the last ``RATE_WINDOW_FACTOR * K`` checks count as persistent (an
+        error on 4 checks of every 5 never makes K in a row)
 
-    :meth:`update` answers ``"continue"``, ``"end episode"`` (the streak reached K) or ``"stop"``
-    (it had ended an episode and errors came back after the reset, with no clean step between).
+    :meth:`update` answers ``"continue"``, ``"end episode"`` (errors persist) or ``"stop"`` (they
+    had ended an episode and came back after the reset before they had cleared: for a streak,
+    with no clean step between; for a rate, with the rate still high).
     """
 
     CONTINUE, END_EPISODE, STOP = "continue", "end episode", "stop"
+    RATE_WINDOW_FACTOR = 10
 
     def __init__(self, limit: int):
         if int(limit) < 1:
             raise ValueError(f"board_error_steps must be >= 1, got {limit}")
         self.limit = int(limit)
         self.length = 0
-        self.flags = 0  # every flag seen during the streak
+        self.flags = 0  # every flag seen during the streak (or in the window)
         self.ended_episode = False
+        self.recent: collections.deque[bool] = collections.deque(maxlen=self.RATE_WINDOW_FACTOR * self.limit)
+
+    @property
+    def rate_too_high(self) -> bool:
+        """Errors on at least half of the window's checks (counted out of a full window)."""
+        return 2 * sum(self.recent) >= self.recent.maxlen
+
+    def describe(self) -> str:
+        """``"on 5 checks in a row"`` or ``"on 26 of the last 50 checks"``."""
+        if self.length >= self.limit or not self.rate_too_high:
+            return f"on {self.length} checks in a row"
+        return f"on {sum(self.recent)} of the last {len(self.recent)} checks"
 
     def update(self, flags: int, *, at_reset: bool = False) -> str:
         """Record one check (``at_reset``: the check after the reset's move to the stance)."""
+        self.recent.append(bool(flags))
         if not flags:
             if at_reset and self.ended_episode:
                 return self.CONTINUE  # a clean reset alone does not end the streak: a clean step must
-            self.length, self.flags, self.ended_episode = 0, 0, False
+            self.length = 0
+            if not self.rate_too_high:
+                self.flags, self.ended_episode = 0, False
             return self.CONTINUE
         self.length += 1
         self.flags |= int(flags)
         if self.ended_episode:
             return self.STOP
-        if self.length >= self.limit:
+        if self.length >= self.limit or self.rate_too_high:
             self.ended_episode = True
             return self.END_EPISODE
         return self.CONTINUE

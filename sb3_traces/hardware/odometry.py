@@ -2,7 +2,8 @@
 
 Every source returns ``(forward, lateral)`` counts accumulated since its last :meth:`read`,
 in the sensor's own frame converted to "+forward = mouse +Y (PS/2 up), +lateral = mouse +X
-(right)". A mouse mounted another way is fixed with :func:`mounted`. Sources:
+(right)", or NaN on an axis it cannot tell (:data:`UNKNOWN_MOTION`; the env counts that as a
+fault). A mouse mounted another way is fixed with :func:`mounted`. Sources:
 
 - :class:`PS2StreamMouse`: the legacy 3-byte PS/2 packet stream on a serial port (or URL);
 - :class:`EvdevMouse`: a Linux input device (``/dev/input/eventN``) through python-evdev
@@ -30,6 +31,12 @@ logger = logging.getLogger(__name__)
 EV_SYN, SYN_REPORT, SYN_DROPPED = 0x00, 0x00, 0x03
 EV_REL, REL_X, REL_Y = 0x02, 0x00, 0x01
 COUNTER_MODULUS = 1 << 14  # Get Position replies carry 14 bits
+#: What a source returns when it cannot tell this read's motion: the env counts it as a fault.
+UNKNOWN_MOTION = (float("nan"), float("nan"))
+#: The most bytes a PS/2 stream is read in one go: a mouse reporting at 200 Hz sends 600 bytes
+#: a second, so this covers seven seconds between reads; more is a burst of noise, dropped unread
+#: (decoding megabytes would hold up the step past the board's Serial timeout).
+MAX_READ_BYTES = 4096
 
 
 def find_mice() -> list[str] | None:
@@ -60,9 +67,11 @@ class PS2StreamMouse:
     :param port: an open pyserial port carrying the PS/2 packet stream
     """
 
-    def __init__(self, port: Any):
+    def __init__(self, port: Any, max_read_bytes: int = MAX_READ_BYTES):
         self.port = port
         self.decoder = ps2.PacketDecoder()
+        self.max_read_bytes = int(max_read_bytes)
+        self.bursts = 0
         self.discard()
 
     def discard(self) -> None:
@@ -70,15 +79,28 @@ class PS2StreamMouse:
         self._receive()
         self.decoder.reset()
 
-    def _receive(self) -> bytes:
+    def _receive(self) -> bytes | None:
+        """What is waiting; None (and the buffer dropped unread) when more is waiting than a
+        mouse can send between two reads: a burst, whose motion is unknown."""
         try:
             waiting = self.port.in_waiting
+            if waiting > self.max_read_bytes:
+                self.port.reset_input_buffer()
+                self.bursts += 1
+                logger.warning("%d bytes waiting on the mouse stream, more than %d a mouse sends between two "
+                               "reads: dropped unread, this step's motion is unknown (%d bursts so far)",
+                               waiting, self.max_read_bytes, self.bursts)
+                return None
             return self.port.read(waiting) if waiting else b""
         except (serial.SerialException, OSError) as exc:
             raise LinkLostError(f"mouse link lost: {exc}") from exc
 
-    def read(self) -> tuple[int, int]:
-        dx, dy = self.decoder.feed(self._receive())
+    def read(self) -> tuple[float, float]:
+        data = self._receive()
+        if data is None:
+            self.decoder.reset()
+            return UNKNOWN_MOTION
+        dx, dy = self.decoder.feed(data)
         return dy, dx
 
 

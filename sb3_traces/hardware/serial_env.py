@@ -27,7 +27,8 @@ Faults (each one ends in a known state, never in a silently wrong reading):
   unanswered probe, so the board's own watchdog fires and sends the servos home.
 - Board errors: those that mean the board lost a command (CRC, protocol, overrun, ...) make the
   step resend its targets; a serial-timeout error (the watchdog sent the servos home) truncates
-  the episode. Errors on ``board_error_steps`` checks in a row truncate it
+  the episode. Errors on ``board_error_steps`` checks in a row, or on half of the last ten
+  times as many checks, truncate it
   (``info["board_errors_persist"]``); if they come back after the reset,
   :class:`~sb3_traces.hardware.errors.PersistentBoardError` stops ``learn()``, naming the flags
   and their likely cause (``maestro.likely_causes``: CRC, device number, baud rate, ...).
@@ -58,6 +59,11 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import serial
+
+try:
+    import grp  # names a device's group in the permission error
+except ImportError:  # not on Windows
+    grp = None
 
 from sb3_traces.envs.hexapod.constants import (
     BETA_MIN,
@@ -117,6 +123,26 @@ def _open_port(url: str, baudrate: int, timeout: float) -> Any:
         raise ValueError(f"bad port {url!r}: {exc}") from exc
 
 
+def check_device_path(url: str, what: str) -> None:
+    """Fail at once, naming the fix, when a device path (not a pyserial URL) is missing or not
+    readable and writable: no reconnect loop can mend either (the env checks before its first
+    connect; later, a vanished path is a USB adapter coming back, and it waits)."""
+    if "://" in url:
+        return
+    if not os.path.exists(url):
+        raise FileNotFoundError(
+            f"{what} {url} does not exist: is it plugged in and powered? (ls /dev/ttyACM* /dev/ttyUSB* /dev/input/ "
+            "lists the candidates; the emulator prints its link)")
+    if not os.access(url, os.R_OK | os.W_OK):
+        try:
+            group = grp.getgrgid(os.stat(url).st_gid).gr_name if grp is not None else "its group"
+        except KeyError:
+            group = "its group"
+        raise PermissionError(
+            f"no permission to read and write {what} {url}: add yourself to {group} (sudo usermod -aG {group} "
+            "$USER, then log in again) or add a udev rule that gives you the device")
+
+
 def _check_counter_channels(channels: Any, calibration: Calibration) -> None:
     """``mouse="board"``: two distinct channel numbers, none of them driving a servo."""
     channels = tuple(channels)
@@ -166,7 +192,8 @@ class HexapodSerialEnv(gym.Env):
         control period or reset pace as long as it is refused (the watchdog would fire in every
         step), and after an unanswered probe the reconnect loop is silent for 1.5 times it
     :param board_error_steps: board error checks in a row that end the episode (and stop
-        learning if they come back after the reset)
+        learning if they come back after the reset); errors on half of the last ten times as
+        many checks do too
     :param silent_mouse_steps: steps with moving servos and a mouse reading exactly zero before
         the env warns (once) that the odometry is not connected
     :param estop: ``"home"`` (Go Home: the board's configured home) or ``"off"`` (then no pulses;
@@ -305,7 +332,16 @@ class HexapodSerialEnv(gym.Env):
     def _wrap(self, port: Any, name: str) -> Any:
         return TrafficLog(port, self._log_file, name) if self._log_file is not None else port
 
+    def _check_paths(self) -> None:
+        """Before the first connect: the board's and the mouse's device paths exist and open."""
+        check_device_path(self.port_url, "the board's port")
+        spec = self.mouse_spec
+        if isinstance(spec, str) and spec != "board":
+            check_device_path(spec.removeprefix("evdev:"), "the mouse")
+
     def _connect(self) -> None:
+        if self.reconnects == 0:
+            self._check_paths()
         port = self._wrap(_open_port(self.port_url, self.baudrate, self.read_timeout), "board")
         self._ports = [port]
         channels = self.calibration.channels
@@ -405,14 +441,14 @@ class HexapodSerialEnv(gym.Env):
         if self.odometry is None:
             return 0, 0
         forward, lateral = self.odometry.read()
-        if max(abs(forward), abs(lateral)) <= self.max_step_counts:
+        if all(np.isfinite((forward, lateral))) and max(abs(forward), abs(lateral)) <= self.max_step_counts:
             return int(forward), int(lateral)
         self.odometry_faults += 1
         info["odometry_fault"] = True
         if self.odometry_faults == 1 or self.odometry_faults % 100 == 0:
             logger.warning(
-                "odometry read (%d, %d) counts in one step, more than the robot can move (%.0f: twice a full "
-                "stance stroke at counts_per_mm=%.2f): a corrupted reading, taken as 0 (%d so far). If your "
+                "odometry read (%s, %s) counts in one step: unknown (NaN), or more than the robot can move (%.0f: "
+                "twice a full stance stroke at counts_per_mm=%.2f): a corrupted reading, taken as 0 (%d so far). If your "
                 "mouse has more than 200 counts per inch, pass params={'counts_per_mm': CPI / 25.4}",
                 forward, lateral, self.max_step_counts, self.params[P_COUNTS_PER_MM], self.odometry_faults)
         self.odometry.discard()  # resynchronise (board counters: fresh baselines)
@@ -449,12 +485,12 @@ class HexapodSerialEnv(gym.Env):
         if verdict == ErrorStreak.STOP:
             streak = self._error_streak
             raise PersistentBoardError(
-                f"the board on {self.port_url} reported errors on {streak.length} checks in a row, and they came "
+                f"the board on {self.port_url} reported errors {streak.describe()}, and they came "
                 f"back after a reset: {maestro.describe(maestro.MaestroError(streak.flags))}. Likely cause: "
                 f"{maestro.likely_causes(maestro.MaestroError(streak.flags))}. Stopped, servos sent home")
         if verdict == ErrorStreak.END_EPISODE:
-            logger.error("board errors on %d checks in a row (%s): ending the episode; they must clear by the "
-                         "next reset", self._error_streak.limit, maestro.describe(maestro.MaestroError(flags)))
+            logger.error("board errors %s (%s): ending the episode; they must clear by the next reset",
+                         self._error_streak.describe(), maestro.describe(maestro.MaestroError(flags)))
             if info is not None:
                 info["board_errors_persist"] = True
             return True

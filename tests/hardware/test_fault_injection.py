@@ -376,3 +376,98 @@ def test_the_printed_arguments_drive_each_kind_of_emulated_board_cleanly(bench, 
     assert [info["board_errors"] for info in infos] == [0] * 12
     assert not any(info["link_lost"] for info in infos)
     assert sum(rewards) > 0
+
+
+# --- the lower faults: bad paths, bursts, NaN odometry, a high error rate ---------------------------
+def test_a_missing_port_path_fails_at_once_naming_it(bench, tmp_path):
+    missing = str(tmp_path / "ttyACM9")
+    env = gym.make("HexapodSerial-v0", port=missing, **{**FAST, "reconnect_timeout": 30.0})
+    try:
+        with pytest.raises(FileNotFoundError, match="ttyACM9 does not exist"):
+            env.reset(seed=0)  # at once: no 30 s of reconnecting
+    finally:
+        env.close()
+    url, _ = bench(seed=0)
+    env = gym.make("HexapodSerial-v0", port=url, **{**FAST, "mouse": str(tmp_path / "mouse-tty")})
+    try:
+        with pytest.raises(FileNotFoundError, match="the mouse .*mouse-tty does not exist"):
+            env.reset(seed=0)
+    finally:
+        env.close()
+
+
+def test_a_port_without_permission_names_the_group_to_join(tmp_path, monkeypatch):
+    device = tmp_path / "ttyUSB0"
+    device.write_bytes(b"")
+    import os
+
+    real_access = os.access
+    monkeypatch.setattr(os, "access", lambda path, mode: False if str(path) == str(device) else real_access(path, mode))
+    env = gym.make("HexapodSerial-v0", port=str(device), **FAST)
+    try:
+        with pytest.raises(PermissionError, match=r"sudo usermod -aG \w+ \$USER"):
+            env.reset(seed=0)
+    finally:
+        env.close()
+
+
+def test_a_megabyte_burst_on_the_mouse_stream_is_dropped_unread_as_one_fault(make_env, bench):
+    url, emu = bench(seed=0, time_scale=36.0)
+    env = gym.make("HexapodSerial-v0", port=url, **{**FAST, "mouse": f"{url}/mouse"})
+    try:
+        walk(env, 3)
+        with emu._lock:
+            emu._mouse += bytes(2_000_000)  # noise: no byte of it can start a packet
+        _, _, _, _, info = env.step(1)
+        mouse = env.unwrapped.odometry.source
+        assert info["odometry_fault"] and mouse.bursts == 1
+        assert mouse.decoder.resyncs == 0  # not one byte of the burst was decoded
+        rewards, infos = walk(env, 20)
+        assert not any(i["odometry_fault"] for i in infos) and sum(rewards) > 0  # the stream goes on
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize("reading", [(0, float("nan")), (float("nan"), 0), (float("inf"), 0)])
+def test_custom_odometry_that_cannot_tell_is_a_fault_on_either_axis(make_env, reading):
+    class Broken:
+        def read(self):
+            return reading
+
+        def discard(self):
+            pass
+
+    env, _, _ = make_env(mouse=Broken())
+    env.reset(seed=0)
+    _, reward, _, truncated, info = env.step(1)
+    assert info["odometry_fault"] and reward == 0.0 and not truncated
+
+
+def test_board_errors_on_four_checks_of_five_end_the_episode_then_stop_learning(make_env):
+    env, emu, _ = make_env()
+    checks = itertools.count()
+    receive = emu.receive
+
+    def flaky(data):  # an overrun flag before 4 of every 5 Get Errors: never 5 in a row
+        if maestro.GET_ERRORS in data and next(checks) % 5 != 4:
+            emu.errors |= MaestroError.SERIAL_OVERRUN
+        return receive(data)
+
+    emu.receive = flaky
+    model = CTrace(env, seed=0, exploration="boltzmann", temperature=1.0)
+    with pytest.raises(PersistentBoardError, match=r"on \d+ of the last \d+ checks"):
+        model.learn(1500)
+    assert model.num_timesteps < 100
+    assert not emu.targets.any()
+
+
+def test_a_clean_reset_clears_a_streak_short_of_the_limit(make_env):
+    env, emu, _ = make_env(board_error_steps=3)
+    env.reset(seed=0)
+    for _ in range(2):
+        emu.errors |= MaestroError.SERIAL_OVERRUN
+        assert not env.step(1)[3]
+    env.reset()  # its error check is clean: the streak starts again
+    emu.errors |= MaestroError.SERIAL_OVERRUN
+    *_, truncated, info = env.step(1)
+    assert info["board_errors"] and not truncated and not info["board_errors_persist"]
