@@ -9,7 +9,12 @@ importable by name (a module-level function), as pickling to a worker requires.
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
+import os
+import signal
+import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -106,6 +111,33 @@ def serial_results(
         yield index, result, elapsed
 
 
+#: How often a pool worker checks that the sweep that started it is still alive, seconds.
+PARENT_POLL_S = 1.0
+#: Linux's ``prctl`` option that delivers a signal to a process when its parent dies.
+PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """Pool worker initializer: end this worker when the sweep process dies, even by SIGKILL
+    (which runs no clean-up in the sweep). On Linux the kernel sends SIGKILL at the parent's death
+    (``prctl(PR_SET_PDEATHSIG)``); everywhere a daemon thread also checks the parent's pid."""
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):  # no prctl: the thread below still acts
+            pass
+    if os.getppid() != parent_pid:  # the parent died before the kernel was asked
+        os._exit(1)
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)  # orphaned: the sweep is gone, nobody will read this run's result
+
+    threading.Thread(target=watch, name="sweep-parent-watch", daemon=True).start()
+
+
 def local_pool_results(
     run_function: RunFunction,
     keys: Sequence[dict[str, Any]],
@@ -115,10 +147,12 @@ def local_pool_results(
 ) -> Iterator[tuple[int, dict | None, float]]:
     """Run the keys on a ``ProcessPoolExecutor``; at most ``2 * max_workers`` runs are queued at once.
 
-    ``spawn`` workers start clean (no copy of the parent's torch / numba threads).
+    ``spawn`` workers start clean (no copy of the parent's torch / numba threads), and end when
+    the sweep process dies, however it dies (:func:`_die_with_parent`).
     """
     context = multiprocessing.get_context(start_method)
-    with ProcessPoolExecutor(max_workers=max_workers, mp_context=context) as pool:
+    with ProcessPoolExecutor(max_workers=max_workers, mp_context=context, initializer=_die_with_parent,
+                             initargs=(os.getpid(),)) as pool:
         yield from windowed_results(
             keys,
             2 * max_workers,

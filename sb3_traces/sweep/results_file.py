@@ -33,6 +33,10 @@ class ResultsFileDamaged(ValueError):
     """A line of a results file (other than a cut-off last line) is not a record."""
 
 
+class ResultsFileNotWritable(OSError):
+    """The results file cannot be appended to (a read-only folder, no permission, not a folder)."""
+
+
 @contextmanager
 def _locked(handle: IO[bytes], path: Path, exclusive: bool) -> Iterator[None]:
     """Hold an advisory lock on the open results file (``flock``; elsewhere ``<path>.lock``)."""
@@ -132,6 +136,19 @@ class ResultsFile:
     def finished_ids(self) -> set[str]:
         """Ids of the runs already in the file."""
         return {record["id"] for record in self.read()}
+
+    def check_writable(self) -> None:
+        """Open the file for appending (creating it and its folders) and close it again, so a sweep
+        fails before its first run, not after it, when its results could not be kept."""
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            with self.path.open("ab"):
+                pass
+        except OSError as error:
+            raise ResultsFileNotWritable(
+                f"cannot write the results file {self.path} ({error.strerror or error}): no run was started. Give a "
+                "results path in a folder you can write, or make this one writable"
+            ) from error
 
     def append(self, record: dict[str, Any]) -> dict[str, Any]:
         """Write one record as one line, then flush and fsync so a kill cannot lose it, unless a

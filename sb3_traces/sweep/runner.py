@@ -4,8 +4,8 @@ On start it reads the results file and skips every run whose id is already there
 sweep, rerun with the same grid, does only the missing runs: finished runs are neither lost nor
 duplicated. Before each run starts it looks again, and each write checks the id under a lock, so
 two sweeps of one grid into one file share the work and never write a run twice. A run that fails
-stops the sweep once the runs under way have finished and been saved. A tqdm bar counts runs
-(finished ones included).
+stops the sweep once the runs under way have finished and been saved. A results file that cannot
+be written stops it before the first run. A tqdm bar counts runs (finished ones included).
 """
 
 from __future__ import annotations
@@ -66,6 +66,8 @@ def run_sweep(
         return [done[i] for i in ids if i in done]
     todo = [k for k, i in zip(keys, ids) if i not in done]
     todo_ids = [i for i in ids if i not in done]
+    if todo:
+        results.check_writable()
 
     def finished_elsewhere(index: int) -> bool:
         """Whether another sweep into the same file has finished this run since we started."""

@@ -5,6 +5,7 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 import sb3_traces  # noqa: F401  (registers the envs)
 from sb3_traces import ALGOS, CTrace, PTrace, QLearning
@@ -174,3 +175,32 @@ def test_p_trace_on_a_continuing_task_is_told_it_never_learns():
     it never updates, and says so."""
     messages = _warnings_of(PTrace("Hexapod-v0", seed=0), 4_000)
     assert sum("no table update" in m for m in messages) == 1
+
+
+class _OnesForSteps(gym.Env):
+    """Reward 1 on every step of an episode ``length`` steps long (whatever the action)."""
+
+    observation_space = gym.spaces.Discrete(8)
+    action_space = gym.spaces.Discrete(2)
+
+    def __init__(self, length: int):
+        self.length, self.t = length, 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.t = 0
+        return 0, {}
+
+    def step(self, action):
+        self.t += 1
+        return self.t, 1.0, self.t == self.length, False, {}
+
+
+def test_each_env_of_a_vec_env_starts_its_own_run_at_its_own_episode_start():
+    """Episodes of 2 and 5 steps side by side: the best run is the 5-step episode's, 1 + 0.9 + ...
+    + 0.9**4. Runs not restarted would grow past it; all restarted when one env's episode ends
+    would never reach it."""
+    env = DummyVecEnv([lambda: _OnesForSteps(2), lambda: _OnesForSteps(5)])
+    model = CTrace(env, seed=0, gamma=0.9)
+    model.learn(60)
+    assert model.initial_value == pytest.approx(sum(0.9**k for k in range(5)), rel=1e-6)

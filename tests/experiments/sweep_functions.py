@@ -41,3 +41,17 @@ def handshake_run(key: dict) -> dict:
         (folder / "1-failed").touch()
         raise ArithmeticError("seed 1 is unlucky")
     return {"square": seed**2}
+
+
+def counted_run(key: dict) -> dict:
+    """Appends a line to ``settings["log"]`` each time it runs (in-process runs: max_workers=1)."""
+    with open(key["settings"]["log"], "a") as log:
+        log.write(f"{key['seed']}\n")
+    return {"square": key["seed"] ** 2}
+
+
+def pid_then_sleep_run(key: dict) -> dict:
+    """Writes its worker's pid to ``settings["dir"]/<seed>.pid``, then sleeps a minute."""
+    (Path(key["settings"]["dir"]) / f"{key['seed']}.pid").write_text(str(os.getpid()))
+    time.sleep(60.0)
+    return {"square": key["seed"] ** 2}

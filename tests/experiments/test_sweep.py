@@ -15,8 +15,9 @@ from pathlib import Path
 import pytest
 
 from sb3_traces.sweep import ResultsFile, RunFailed, make_grid, run_id, run_sweep, settings_product
-from sb3_traces.sweep.results_file import ResultsFileDamaged
-from tests.experiments.sweep_functions import failing_run, handshake_run, square_run
+from sb3_traces.sweep import results_file
+from sb3_traces.sweep.results_file import ResultsFileDamaged, ResultsFileNotWritable, fcntl
+from tests.experiments.sweep_functions import counted_run, failing_run, handshake_run, square_run
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -224,3 +225,101 @@ def test_a_damaged_line_stops_the_resume_naming_file_and_line(tmp_path, damage, 
     with pytest.raises(ResultsFileDamaged, match=rf"r.jsonl, line 2: {problem}.*delete it \(its run is then redone\)"):
         run_sweep(square_run, keys, path, max_workers=1, progress_bar=False)
     assert path.read_text() == lines[0] + damage + lines[2]  # left as it was
+
+
+# ---------------------------------------------------------------- resume, lock, unwritable file, orphans
+def test_a_resumed_sweep_runs_only_the_missing_runs(tmp_path):
+    log = tmp_path / "runs.log"
+    keys = make_grid(["a"], ["d"], range(5), [{"log": str(log)}])
+    run_sweep(counted_run, keys[:3], tmp_path / "r.jsonl", max_workers=1, progress_bar=False)
+    run_sweep(counted_run, keys, tmp_path / "r.jsonl", max_workers=1, progress_bar=False)
+    assert log.read_text().split() == ["0", "1", "2", "3", "4"]  # each run executed once
+
+
+@pytest.mark.skipif(fcntl is None, reason="flock is POSIX's")
+def test_a_record_is_written_under_an_exclusive_lock(tmp_path, monkeypatch):
+    """While the writer syncs its line, nobody else may even take a shared (reader's) lock."""
+    path = tmp_path / "r.jsonl"
+    seen = []
+    real_fsync = results_file.os.fsync
+
+    def probing_fsync(fd):
+        with open(path, "rb") as other:
+            try:
+                fcntl.flock(other.fileno(), fcntl.LOCK_SH | fcntl.LOCK_NB)
+                fcntl.flock(other.fileno(), fcntl.LOCK_UN)
+                seen.append("shared lock granted")
+            except BlockingIOError:
+                seen.append("blocked")
+        real_fsync(fd)
+
+    monkeypatch.setattr(results_file.os, "fsync", probing_fsync)
+    ResultsFile(path).append({"id": "x", "result": 1})
+    assert seen == ["blocked"]
+
+
+@pytest.mark.parametrize("where", ["read-only folder", "under a file"])
+def test_an_unwritable_results_file_fails_before_the_first_run(tmp_path, where):
+    log = tmp_path / "runs.log"
+    if where == "read-only folder":
+        folder = tmp_path / "results"
+        folder.mkdir()
+        folder.chmod(0o555)
+        if os.access(folder, os.W_OK):
+            folder.chmod(0o755)
+            pytest.skip("this user writes into read-only folders (root)")
+        path = folder / "r.jsonl"
+    else:
+        (tmp_path / "a-file").write_text("")
+        path = tmp_path / "a-file" / "r.jsonl"
+    keys = make_grid(["a"], ["d"], range(3), [{"log": str(log)}])
+    try:
+        with pytest.raises(ResultsFileNotWritable, match=r"cannot write the results file .*r\.jsonl.*no run was started"):
+            run_sweep(counted_run, keys, path, max_workers=1, progress_bar=False)
+    finally:
+        if where == "read-only folder":
+            (tmp_path / "results").chmod(0o755)
+    assert not log.exists()  # nothing ran
+
+
+ORPHAN_SCRIPT = """
+import sys
+from sb3_traces.sweep import make_grid, run_sweep
+from tests.experiments.sweep_functions import pid_then_sleep_run
+keys = make_grid(["a"], ["d"], range(2), [{"dir": sys.argv[1]}])
+run_sweep(pid_then_sleep_run, keys, sys.argv[1] + "/r.jsonl", max_workers=2, progress_bar=False)
+"""
+
+
+def _alive(pid: int) -> bool:
+    """Running (a zombie that nobody reaps is dead)."""
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_pool_workers_die_when_the_sweep_is_killed(tmp_path):
+    sweep = subprocess.Popen([sys.executable, "-c", ORPHAN_SCRIPT, str(tmp_path)], cwd=REPO,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    pid_files = [tmp_path / f"{seed}.pid" for seed in range(2)]
+    workers = []
+    try:
+        deadline = time.monotonic() + 120
+        while not all(f.exists() and f.read_text() for f in pid_files):
+            assert sweep.poll() is None and time.monotonic() < deadline, "the workers never started"
+            time.sleep(0.05)
+        workers = [int(f.read_text()) for f in pid_files]
+        assert all(_alive(pid) for pid in workers)
+        sweep.kill()  # SIGKILL to the sweep alone: no clean-up runs in it
+        sweep.wait()
+        deadline = time.monotonic() + 30
+        while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not any(_alive(pid) for pid in workers)  # long before their 60 s runs would end
+    finally:
+        for pid in workers:
+            if _alive(pid):
+                os.kill(pid, signal.SIGKILL)
