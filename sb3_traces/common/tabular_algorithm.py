@@ -30,6 +30,7 @@ from stable_baselines3.common.vec_env.patch_gym import _patch_env
 
 from sb3_traces.common.action_selection import EXPLORATION_MODES, q_table_act
 from sb3_traces.common import exploration as scale_free
+from sb3_traces.common import log_schedule
 from sb3_traces.common.task_declarations import declared_discount, declared_relative_temperature
 from sb3_traces.common.docstrings import (
     complete_parameters, constructor_parameters, documented_parameters, parameter_texts,
@@ -338,7 +339,8 @@ class TabularAlgorithm(BaseAlgorithm):
 
         :param total_timesteps: number of environment steps (summed over envs)
         :param callback: SB3 callback(s), called after every step; returning False stops training
-        :param log_interval: episodes between log dumps (None: the model's ``log_interval``; 0: never)
+        :param log_interval: episodes between log dumps (None: the model's ``log_interval``; 0: never);
+            with long episodes a dump at least every ten times as many steps (``common/log_schedule.py``)
         :param tb_log_name: TensorBoard run name (default: the algorithm's name)
         :param reset_num_timesteps: start counting (and the episodes) afresh
         :param progress_bar: show a tqdm/rich progress bar
@@ -412,6 +414,8 @@ class TabularAlgorithm(BaseAlgorithm):
         runs, run, gamma, discounted_run = self._reward_runs, float(self._reward_runs[0]), self.gamma, scale_free.discounted_run
         act_envs, step_for_rewards = compiled_act_batch(type(self), loop), {}  # step entry per reward dtype
         reward_dtype = step_envs = None
+        dump_every = log_schedule.steps_between_dumps(log_interval)
+        next_dump = self.num_timesteps + dump_every
         progress = self._current_progress_remaining
         self.policy.temperature = self._temperature_at(progress)
         self.policy.epsilon = float(self._epsilon_schedule(progress))
@@ -484,8 +488,12 @@ class TabularAlgorithm(BaseAlgorithm):
                 self._update_info_buffer(infos, dones)
                 episodes_before = self._episode_num
                 self._episode_num += int(dones.sum())
-                if log_interval and self._episode_num // log_interval > episodes_before // log_interval:
+                if log_schedule.episodes_due(log_interval, episodes_before, self._episode_num):
                     self.dump_logs()
+                    next_dump = self.num_timesteps + dump_every
+            if dump_every and self.num_timesteps >= next_dump:  # long episodes: by steps
+                self.dump_logs()
+                next_dump = self.num_timesteps + dump_every
         if n_envs == 1:
             runs[0] = run  # the episode's run goes on in a later learn(reset_num_timesteps=False)
 

@@ -55,3 +55,17 @@ def test_every_local_link_resolves(document):
         if re.match(r"[a-z]+:", target) or target.startswith("#"):
             continue
         assert (path.parent / target.split("#")[0]).exists(), f"{document} links {target}, which does not exist"
+
+
+def test_the_first_python_snippet_shows_its_curves_in_tensorboard(tmp_path, monkeypatch):
+    """The README's first Python block, run verbatim: its TensorBoard run has SB3's scalars,
+    several points each (a hexapod episode is 1,000 steps, so 100 episodes would be none)."""
+    from tests.ecosystem.events import load_run, scalars
+
+    snippet = README.read_text().split("```python\n", 1)[1].split("```", 1)[0]
+    assert 'CTrace("Hexapod-v0", tensorboard_log="runs"' in snippet
+    monkeypatch.chdir(tmp_path)
+    exec(compile(snippet, "README.md", "exec"), {})  # noqa: S102 (the documented example, verbatim)
+    run = load_run(tmp_path / "runs")
+    for tag in ("rollout/ep_rew_mean", "train/temperature", "train/mean_abs_q"):
+        assert len(scalars(run, tag)) >= 5
