@@ -1,7 +1,8 @@
-"""Map a Discrete or MultiDiscrete observation to a row of the table."""
+"""Map a Discrete or MultiDiscrete observation to a row of the table (a whole number, never a truncated float)."""
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
@@ -10,6 +11,30 @@ BOX_HINT = (
     "observation with sb3_traces.envs.DiscretizeObservation(env, bins=...) (for the pole-and-cart, "
     "use the registered 'NoisyCartPoleBoxes-v0', which gives the 162 BOXES of pole.c)."
 )
+
+
+def check_whole_numbers(observations: np.ndarray, observation_space: spaces.Space) -> None:
+    """Refuse an observation that is not a whole number (2.7, NaN) instead of truncating it to a
+    table row: a continuous value needs a discretising wrapper in front of the table."""
+    obs = np.asarray(observations)
+    if obs.dtype.kind in "iub":
+        return
+    if obs.dtype.kind != "f" or not np.all(np.isfinite(obs)) or np.any(obs != np.floor(obs)):
+        raise ValueError(
+            f"observation {observations!r} is not a whole number, so it is no state of {observation_space} (it would be "
+            "truncated to another state's row). An env with continuous observations needs a discretising wrapper "
+            "in front of the table: sb3_traces.envs.DiscretizeObservation(env, bins=...), with a Box observation "
+            "space."
+        )
+
+
+class WholeNumberObservations(gym.ObservationWrapper):
+    """Checks every observation of a Discrete or MultiDiscrete env with :func:`check_whole_numbers`
+    before a VecEnv's integer buffer would truncate it (wrapped around envs from outside the package)."""
+
+    def observation(self, observation):
+        check_whole_numbers(observation, self.observation_space)
+        return observation
 
 
 def check_action_space(action_space: spaces.Space, algorithm: str) -> int:
@@ -55,6 +80,7 @@ class TabularObservation:
     def to_index(self, observations: np.ndarray) -> np.ndarray:
         """Table rows (int64, shape ``(n,)``) of a batch of observations; raises on out-of-range input."""
         obs = np.asarray(observations)
+        check_whole_numbers(obs, self.observation_space)
         if self._nvec is None:
             index = obs.reshape(-1).astype(np.int64, copy=False) - self._start
             if index.size and (index.min() < 0 or index.max() >= self.n_states):

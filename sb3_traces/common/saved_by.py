@@ -25,9 +25,16 @@ def read_saved_by(path: Any) -> tuple[str | None, dict[str, Any]]:
             file = pathlib.Path(f"{file}.zip")
     try:
         with zipfile.ZipFile(file) as archive:
-            data = json.loads(archive.read("data")) if "data" in archive.namelist() else {}
-    except zipfile.BadZipFile as error:
-        raise ValueError(f"{path} is not a saved model (not a zip archive)") from error
+            if "data" not in archive.namelist():  # a truncated model can still end in a zip: torch's entries
+                raise zipfile.BadZipFile("no 'data' entry")
+            damaged_entry = archive.testzip()
+            if damaged_entry is not None:
+                raise zipfile.BadZipFile(f"its entry {damaged_entry!r} fails its CRC check")
+            data = json.loads(archive.read("data"))
+    except (zipfile.BadZipFile, EOFError) as error:
+        raise ValueError(
+            f"{path} is a damaged file or not a saved model ({error}): not a complete zip archive of a model, "
+            "as a copy or download cut short leaves it. Copy or save it again") from error
     except (json.JSONDecodeError, UnicodeDecodeError) as error:
         raise ValueError(f"{path} is not a saved model: its data entry is not JSON ({error})") from error
     finally:

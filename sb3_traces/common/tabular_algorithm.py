@@ -41,7 +41,8 @@ from sb3_traces.common.learn_loop import (
     compiled_act_batch, compiled_step_batch,
 )
 from sb3_traces.common.lean_vec_env import LeanVecEnv, is_own_env
-from sb3_traces.common.observation import check_action_space
+from sb3_traces.common.loaded_model import check_loaded_model
+from sb3_traces.common.observation import WholeNumberObservations, check_action_space
 from sb3_traces.common.saved_by import check_saved_by
 from sb3_traces.common.traces import TERMINATED, TRUNCATED, allocate_traces
 from sb3_traces.common.validation import (
@@ -316,7 +317,9 @@ class TabularAlgorithm(BaseAlgorithm):
         check_saved_by(cls, path)
         if isinstance(env, str):  # an env id, as the constructor takes (SB3's load needs an Env)
             env = gym.make(env)
-        return super().load(path, env=env, device="cpu", **kwargs)
+        model = super().load(path, env=env, device="cpu", **kwargs)
+        check_loaded_model(model, path)
+        return model
 
     # ------------------------------------------------------------------ learning
     def _setup_learn(self, total_timesteps, callback=None, reset_num_timesteps=True, tb_log_name="run", progress_bar=False):
@@ -376,6 +379,8 @@ class TabularAlgorithm(BaseAlgorithm):
                     print("Wrapping the env with a `Monitor` wrapper")
                 env = Monitor(env)
             env = LeanVecEnv([lambda: env])
+        elif not isinstance(env, VecEnv) and isinstance(env.observation_space, (spaces.Discrete, spaces.MultiDiscrete)):
+            env = WholeNumberObservations(env)  # before the VecEnv's integer buffer truncates 2.7 to 2
         return BaseAlgorithm._wrap_env(env, verbose, monitor_wrapper)
 
     def _run(self, total_timesteps: int, callback: BaseCallback, log_interval: int) -> None:

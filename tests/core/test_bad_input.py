@@ -156,3 +156,26 @@ def test_learn_refuses_a_step_count_that_is_no_count(steps, message):
 
 def test_learn_takes_a_float_step_count_as_sb3_does():
     assert CTrace(TwoStepMDP(), seed=0).learn(1e3).num_timesteps == 1_000
+
+
+class _FloatStates(gym.Env):
+    """A Discrete(4) env whose observations come out as floats: 2.7 after the first step."""
+
+    observation_space = gym.spaces.Discrete(4)
+    action_space = gym.spaces.Discrete(2)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return 1.0, {}
+
+    def step(self, action):
+        return 2.7, 0.0, False, False, {}
+
+
+def test_a_float_observation_is_refused_naming_the_discretising_wrapper_not_truncated():
+    model = CTrace(_FloatStates(), seed=0)
+    with pytest.raises(ValueError, match=r"observation 2.7 is not a whole number.*DiscretizeObservation"):
+        model.learn(10)
+    with pytest.raises(ValueError, match=r"not a whole number.*DiscretizeObservation"):
+        model.predict(np.array(2.7))
+    assert model.predict(np.array(2.0))[0] in (0, 1)  # a whole float is a state

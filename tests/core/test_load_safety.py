@@ -97,4 +97,43 @@ def test_enjoy_reads_the_algorithm_without_unpickling(tmp_path, capsys):
     assert not marker.exists()
     (tmp_path / "notes.zip").write_text("not a zip archive")
     assert cli_main(["enjoy", str(tmp_path / "notes.zip"), "NonMarkov-v0"]) == 2
-    assert "not a saved model (not a zip archive)" in capsys.readouterr().err
+    assert "is a damaged file or not a saved model" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("kept", [0.5, 0.9, 0.99])
+def test_a_truncated_model_file_is_called_damaged(tmp_path, kept):
+    CTrace(TwoStepMDP(), seed=0).save(tmp_path / "whole")
+    whole = (tmp_path / "whole.zip").read_bytes()
+    (tmp_path / "cut.zip").write_bytes(whole[: int(kept * len(whole))])
+    with pytest.raises(ValueError, match=r"cut.zip is a damaged file or not a saved model") as caught:
+        CTrace.load(tmp_path / "cut.zip")
+    assert "not from sb3_traces" not in str(caught.value)
+
+
+def _edited(source, target, **changes):
+    """Copy a model archive with entries of its data replaced by ``changes`` (plain JSON values)."""
+    with zipfile.ZipFile(source) as archive:
+        entries = {name: archive.read(name) for name in archive.namelist()}
+    data = json.loads(entries["data"])
+    data.update(changes)
+    entries["data"] = json.dumps(data).encode()
+    with zipfile.ZipFile(target, "w") as archive:
+        for name, content in entries.items():
+            archive.writestr(name, content)
+
+
+@pytest.mark.parametrize("changes, message", [({"gamma": 1.5}, r"gamma must be in \[0, 1\), got 1.5"),
+                                              ({"learning_rate": 7}, r"learning_rate \(beta\) must be in \(0, 1\], got 7")])
+def test_a_loaded_models_settings_are_checked_as_the_constructors(tmp_path, changes, message):
+    CTrace(TwoStepMDP(), seed=0).save(tmp_path / "plain")
+    _edited(tmp_path / "plain.zip", tmp_path / "edited.zip", **changes)
+    with pytest.raises(ValueError, match=rf"edited.zip holds settings CTrace refuses .*{message}"):
+        CTrace.load(tmp_path / "edited.zip")
+
+
+def test_a_loaded_table_with_nan_is_refused(tmp_path):
+    model = CTrace(TwoStepMDP(), seed=0)
+    model.q_table[1, 0] = float("nan")
+    model.save(tmp_path / "nan")
+    with pytest.raises(ValueError, match=r"nan.zip holds a table with 1 non-finite entries"):
+        CTrace.load(tmp_path / "nan.zip")
