@@ -337,6 +337,18 @@ class HexapodEmulator:
         else:
             self.targets[self.calibration.channels] = self.calibration.neutral_q
 
+    def power_cycle(self) -> None:
+        """Switch the board off and on (for tests): targets back to their startup setting (the
+        home), error register and parser cleared, counters from 0; the robot stays where it is."""
+        with self._lock:
+            self.advance()
+            self._go_home()
+            self.errors = maestro.MaestroError(0)
+            self._parser.clear()
+            self._ignoring, self._awaiting_baud = False, self.detect_baud
+            self.counters = [0, 0]
+            self._last_valid_command = self.now
+
     # -- the mouse -------------------------------------------------------------------------
     def mouse_bytes(self) -> bytes:
         """PS/2 packets for the motion since the last call."""

@@ -35,6 +35,10 @@ Faults (each one ends in a known state, never in a silently wrong reading):
 - Read-back positions outside the calibrated limits are garbage (retried); a mouse reading
   beyond what one step can move (:func:`~sb3_traces.hardware.health.max_step_counts`, from the
   robot's ``params``) is a fault: reward 0, ``info["odometry_fault"]``, the mouse resynchronised.
+- A read-back board whose servos all read off right after a step's targets, with no error flag
+  to explain it, has restarted (a power cycle behind the same port, its counters from 0): reward
+  0, fresh odometry baselines, the episode ends (``info["board_restarted"]``). A board whose
+  servos' startup setting is a pulse, not Off, restarts unseen.
 - Servos that move for ``silent_mouse_steps`` steps while the mouse reads exactly zero give one
   ``RuntimeWarning`` naming the ``mouse`` setting.
 
@@ -326,6 +330,7 @@ class HexapodSerialEnv(gym.Env):
         self.reconnects = 0
         self.board_faults = 0
         self.odometry_faults = 0
+        self.board_restarts = 0
         estop_registry.register(self)
 
     # -- connection --------------------------------------------------------------------------
@@ -427,11 +432,17 @@ class HexapodSerialEnv(gym.Env):
         alpha_mid = self.calibration.joint_range["alpha"][1]
         return np.array([alpha_mid, BETA_MIN, alpha_mid, BETA_MIN])
 
-    def _read_joints(self, targets: np.ndarray, elapsed: float) -> np.ndarray:
+    def _read_joints(self, targets: np.ndarray, elapsed: float, info: dict[str, Any] | None = None) -> np.ndarray:
+        """The joints read back (dead-reckoned without read-back or with the servos off). With
+        ``info`` (a step, targets just sent, no error flag that sends them home): every servo
+        reading 0, off, means the board forgot its targets, as a board does that restarted
+        (``info["board_restarted"]``)."""
         if self.board.supports_readback:
             pulses = self._retry(self.board.read_pulses)
             if np.all(pulses > 0):
                 return self.calibration.joints(pulses)
+            if info is not None and not pulses.any():
+                info["board_restarted"] = True
         params = self.params.copy()  # no read-back (or servos off): dead-reckon the servos
         params[P_CONTROL_PERIOD] = max(elapsed, 1e-9)
         return servo_step(self.joints, targets, np.zeros(SERVO_NOISE_SIZE), params)
@@ -452,6 +463,18 @@ class HexapodSerialEnv(gym.Env):
                 "mouse has more than 200 counts per inch, pass params={'counts_per_mm': CPI / 25.4}",
                 forward, lateral, self.max_step_counts, self.params[P_COUNTS_PER_MM], self.odometry_faults)
         self.odometry.discard()  # resynchronise (board counters: fresh baselines)
+        return 0, 0
+
+    def _board_restarted(self) -> tuple[int, int]:
+        """The board restarted (a power cycle behind the same port): its counters started again
+        from 0, so this step's motion is unknown; fresh odometry baselines, reward 0, and the
+        episode ends (the next reset moves to the stance again)."""
+        self.board_restarts += 1
+        logger.warning("every servo on %s reads off although targets were just sent, with no error flag: the board "
+                       "restarted (power?); reward 0 for this step, odometry restarted, ending the episode (%d so far)",
+                       self.port_url, self.board_restarts)
+        if self.odometry is not None:
+            self.odometry.discard()
         return 0, 0
 
     def _watch_mouse(self, joints_before: np.ndarray, counts: tuple[int, int]) -> None:
@@ -569,7 +592,7 @@ class HexapodSerialEnv(gym.Env):
         targets = reflex_targets(self.joints, action, self.params)
         pulses = self.calibration.pulses(targets)
         info: dict[str, Any] = {"link_lost": False, "overrun": False, "board_errors": 0,
-                                "board_errors_persist": False, "odometry_fault": False}
+                                "board_errors_persist": False, "odometry_fault": False, "board_restarted": False}
         joints_before = self.joints
         try:
             sent = time.monotonic()
@@ -590,8 +613,12 @@ class HexapodSerialEnv(gym.Env):
             if flags & maestro.COMMAND_LOST_ERRORS:
                 self.board.set_pulses(pulses)  # the board ignored a command: say it again
             truncated = self._board_errors(flags, info)
-            self.joints = self._read_joints(targets, time.monotonic() - sent)
-            forward, lateral = self._read_odometry(info)
+            self.joints = self._read_joints(targets, time.monotonic() - sent, None if flags else info)
+            if info["board_restarted"]:
+                forward, lateral = self._board_restarted()
+                truncated = True
+            else:
+                forward, lateral = self._read_odometry(info)
         except PersistentBoardError:
             self.emergency_stop()
             raise

@@ -471,3 +471,27 @@ def test_a_clean_reset_clears_a_streak_short_of_the_limit(make_env):
     emu.errors |= MaestroError.SERIAL_OVERRUN
     *_, truncated, info = env.step(1)
     assert info["board_errors"] and not truncated and not info["board_errors_persist"]
+
+
+def test_a_board_power_cycled_behind_the_same_port_is_noticed_without_a_reward_spike(make_env):
+    env, emu, _ = make_env()
+    rewards, infos = walk(env, 30)
+    assert emu.counters[0] > 300  # the counters are well away from 0 when the power goes
+    board = env.unwrapped.board
+    send = board.set_pulses
+    cycled = []
+
+    def send_then_power_cycle(pulses):  # the power goes during the step, after its targets
+        send(pulses)
+        if not cycled:
+            cycled.append(True)
+            emu.power_cycle()
+
+    board.set_pulses = send_then_power_cycle
+    _, reward, _, truncated, info = env.step(1)
+    assert info["board_restarted"] and truncated and reward == 0.0
+    assert env.unwrapped.board_restarts == 1
+    rewards, infos = walk(env, 30)  # after the reset: walking, with rewards inside one step's motion
+    bound = max_step_counts(env.unwrapped.params)
+    assert not any(i["board_restarted"] or i["odometry_fault"] for i in infos)
+    assert max(abs(r) for r in rewards) <= bound and sum(rewards) > 0
