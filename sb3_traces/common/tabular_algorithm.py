@@ -318,7 +318,7 @@ class TabularAlgorithm(BaseAlgorithm):
         if isinstance(env, str):  # an env id, as the constructor takes (SB3's load needs an Env)
             env = gym.make(env)
         model = super().load(path, env=env, device="cpu", **kwargs)
-        check_loaded_model(model, path)
+        check_loaded_model(model, path, overridden=kwargs.get("custom_objects") or ())
         return model
 
     # ------------------------------------------------------------------ learning

@@ -137,3 +137,10 @@ def test_a_loaded_table_with_nan_is_refused(tmp_path):
     model.save(tmp_path / "nan")
     with pytest.raises(ValueError, match=r"nan.zip holds a table with 1 non-finite entries"):
         CTrace.load(tmp_path / "nan.zip")
+
+
+def test_a_setting_the_caller_overrides_at_load_is_not_the_files(tmp_path):
+    """rl-zoo3's enjoy loads with learning_rate=0 (act, never learn): the caller's choice, not a damaged file."""
+    CTrace(TwoStepMDP(), seed=0).save(tmp_path / "plain")
+    model = CTrace.load(tmp_path / "plain.zip", custom_objects={"learning_rate": 0.0, "lr_schedule": lambda _: 0.0})
+    assert model.learning_rate == 0.0
