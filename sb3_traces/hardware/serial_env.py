@@ -47,7 +47,8 @@ a read-back board waits (``settle_timeout``) until the servos report they are th
 E-stop (Go Home, then servos off when ``estop="off"``) on :meth:`close`, on any exception
 raised inside the env, on Ctrl-C, SIGTERM or SIGHUP anywhere, at exit (:mod:`.estop`), and when
 the env is garbage collected. A board that reports its Serial timeout off (only the in-process
-emulator can) gives one ``RuntimeWarning``: after a SIGKILL nothing else sends the servos home. An exception *outside* the env (say in a notebook cell) leaves it open: use it as a
+emulator can) gives one ``RuntimeWarning``: after a SIGKILL nothing else sends the servos home.
+An exception *outside* the env (say in a notebook cell) leaves it open: use it as a
 context manager (``with gym.make("HexapodSerial-v0", ...) as env:``) or call ``close()``, and
 set the board's Serial timeout, which sends the servos home whenever the host falls silent.
 """

@@ -69,6 +69,8 @@ class ServoBoard:
     :param port: an open pyserial port (``serial.serial_for_url(...)``), with a read timeout
     :param channels: the board channel of each servo, in the calibration's servo order
     :param reply_timeout: longest wait for a complete reply, seconds
+    :param quiet_time: after a timeout or garbage, how long the line must be silent before the
+        link proof and after its answer (module docstring), seconds; default ``reply_timeout``
     """
 
     supports_readback = False
