@@ -29,14 +29,15 @@ from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.patch_gym import _patch_env
 
 from sb3_traces.common.action_selection import EXPLORATION_MODES, q_table_act
-from sb3_traces.common import scale_free
+from sb3_traces.common import log_schedule, scale_free
 from sb3_traces.common.task_declarations import declared_discount, declared_relative_temperature
 from sb3_traces.common.docstrings import (
     complete_parameters, constructor_parameters, documented_parameters, parameter_texts,
 )
 from sb3_traces.common.exploration_monitor import ExplorationMonitor
 from sb3_traces.common.lean_vec_env import LeanVecEnv, is_own_env
-from sb3_traces.common.observation import check_action_space
+from sb3_traces.common.loaded_model import check_loaded_model
+from sb3_traces.common.observation import WholeNumberObservations, check_action_space
 from sb3_traces.common.saved_by import check_saved_by
 from sb3_traces.common.traces import TERMINATED, TRUNCATED, allocate_traces, trace_active_pairs
 from sb3_traces.common.validation import (
@@ -322,7 +323,9 @@ class TabularAlgorithm(BaseAlgorithm):
         check_saved_by(cls, path)
         if isinstance(env, str):  # an env id, as the constructor takes (SB3's load needs an Env)
             env = gym.make(env)
-        return super().load(path, env=env, device="cpu", **kwargs)
+        model = super().load(path, env=env, device="cpu", **kwargs)
+        check_loaded_model(model, path, overridden=kwargs.get("custom_objects") or ())
+        return model
 
     # ------------------------------------------------------------------ learning
     def _setup_learn(self, total_timesteps, callback=None, reset_num_timesteps=True, tb_log_name="run", progress_bar=False):
@@ -345,7 +348,8 @@ class TabularAlgorithm(BaseAlgorithm):
 
         :param total_timesteps: number of environment steps (summed over envs)
         :param callback: SB3 callback(s), called after every step; returning False stops training
-        :param log_interval: episodes between log dumps (None: the model's ``log_interval``; 0: never)
+        :param log_interval: episodes between log dumps (None: the model's ``log_interval``; 0: never);
+            with long episodes a dump at least every ten times as many steps (``common/log_schedule.py``)
         :param tb_log_name: TensorBoard run name (default: the algorithm's name)
         :param reset_num_timesteps: start counting (and the episodes) afresh
         :param progress_bar: show a tqdm/rich progress bar
@@ -381,6 +385,8 @@ class TabularAlgorithm(BaseAlgorithm):
                     print("Wrapping the env with a `Monitor` wrapper")
                 env = Monitor(env)
             env = LeanVecEnv([lambda: env])
+        elif not isinstance(env, VecEnv) and isinstance(env.observation_space, (spaces.Discrete, spaces.MultiDiscrete)):
+            env = WholeNumberObservations(env)  # before the VecEnv's integer buffer truncates 2.7 to 2
         return BaseAlgorithm._wrap_env(env, verbose, monitor_wrapper)
 
     def _run(self, total_timesteps: int, callback: BaseCallback, log_interval: int) -> None:
@@ -411,6 +417,8 @@ class TabularAlgorithm(BaseAlgorithm):
         run = float(self._reward_runs[0])  # with one env, the episode's discounted run as a float
         act_envs, step_entries = compiled_act_batch(self.act_function, loop), {}  # step entry per reward dtype
         reward_dtype = step_envs = None
+        dump_every = log_schedule.steps_between_dumps(log_interval)
+        next_dump = self.num_timesteps + dump_every
         self._set_exploration(self._current_progress_remaining, with_temperature=True)
         while self.num_timesteps < total_timesteps:
             if scheduled:
@@ -451,8 +459,11 @@ class TabularAlgorithm(BaseAlgorithm):
                 callback.update_locals(locals())
                 if not callback.on_step():
                     break
-            if any_done:
-                self._count_episodes(infos, dones, log_interval)
+            if any_done and self._count_episodes(infos, dones, log_interval):
+                next_dump = self.num_timesteps + dump_every
+            if dump_every and self.num_timesteps >= next_dump:  # long episodes: by steps
+                self.dump_logs()
+                next_dump = self.num_timesteps + dump_every
         if n_envs == 1:
             self._reward_runs[0] = run  # the episode's run goes on in a later learn(reset_num_timesteps=False)
 
@@ -541,13 +552,16 @@ class TabularAlgorithm(BaseAlgorithm):
         self.policy.encoder.to_index(new_obs)
         raise RuntimeError(f"{name}: invalid step data the validators did not name (states {next_states})")
 
-    def _count_episodes(self, infos: list[dict], dones: np.ndarray, log_interval: int) -> None:
-        """SB3's episode-info buffer and episode count; a log dump every ``log_interval`` episodes."""
+    def _count_episodes(self, infos: list[dict], dones: np.ndarray, log_interval: int) -> bool:
+        """SB3's episode-info buffer and episode count; a log dump every ``log_interval`` episodes
+        (:mod:`sb3_traces.common.log_schedule`). Returns whether it dumped."""
         self._update_info_buffer(infos, dones)
         episodes_before = self._episode_num
         self._episode_num += int(dones.sum())
-        if log_interval and self._episode_num // log_interval > episodes_before // log_interval:
+        if log_schedule.episodes_due(log_interval, episodes_before, self._episode_num):
             self.dump_logs()
+            return True
+        return False
 
     def dump_logs(self) -> None:
         """SB3's rollout/time keys plus what shows a trace learner at work (share of non-policy

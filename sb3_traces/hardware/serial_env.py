@@ -27,21 +27,28 @@ Faults (each one ends in a known state, never in a silently wrong reading):
   unanswered probe, so the board's own watchdog fires and sends the servos home.
 - Board errors: those that mean the board lost a command (CRC, protocol, overrun, ...) make the
   step resend its targets; a serial-timeout error (the watchdog sent the servos home) truncates
-  the episode. Errors on ``board_error_steps`` checks in a row truncate it
+  the episode. Errors on ``board_error_steps`` checks in a row, or on half of the last ten
+  times as many checks, truncate it
   (``info["board_errors_persist"]``); if they come back after the reset,
   :class:`~sb3_traces.hardware.errors.PersistentBoardError` stops ``learn()``, naming the flags
   and their likely cause (``maestro.likely_causes``: CRC, device number, baud rate, ...).
 - Read-back positions outside the calibrated limits are garbage (retried); a mouse reading
   beyond what one step can move (:func:`~sb3_traces.hardware.health.max_step_counts`, from the
   robot's ``params``) is a fault: reward 0, ``info["odometry_fault"]``, the mouse resynchronised.
+- A read-back board whose servos all read off right after a step's targets, with no error flag
+  to explain it, has restarted (a power cycle behind the same port, its counters from 0): reward
+  0, fresh odometry baselines, the episode ends (``info["board_restarted"]``). A board whose
+  servos' startup setting is a pulse, not Off, restarts unseen.
 - Servos that move for ``silent_mouse_steps`` steps while the mouse reads exactly zero give one
   ``RuntimeWarning`` naming the ``mouse`` setting.
 
 Reset moves slowly (``reset_duration``) to a neutral stance: alphas centred, feet down, and with
 a read-back board waits (``settle_timeout``) until the servos report they are there.
 E-stop (Go Home, then servos off when ``estop="off"``) on :meth:`close`, on any exception
-raised inside the env, on Ctrl-C anywhere, at exit (:mod:`.estop`), and when the env is garbage
-collected. An exception *outside* the env (say in a notebook cell) leaves it open: use it as a
+raised inside the env, on Ctrl-C, SIGTERM or SIGHUP anywhere, at exit (:mod:`.estop`), and when
+the env is garbage collected. A board that reports its Serial timeout off (only the in-process
+emulator can) gives one ``RuntimeWarning``: after a SIGKILL nothing else sends the servos home.
+An exception *outside* the env (say in a notebook cell) leaves it open: use it as a
 context manager (``with gym.make("HexapodSerial-v0", ...) as env:``) or call ``close()``, and
 set the board's Serial timeout, which sends the servos home whenever the host falls silent.
 """
@@ -57,6 +64,11 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import serial
+
+try:
+    import grp  # names a device's group in the permission error
+except ImportError:  # not on Windows
+    grp = None
 
 from sb3_traces.envs.hexapod.constants import (
     BETA_MIN,
@@ -118,6 +130,26 @@ def _open_port(url: str, baudrate: int, timeout: float) -> Any:
         raise ValueError(f"bad port {url!r}: {exc}") from exc
 
 
+def check_device_path(url: str, what: str) -> None:
+    """Fail at once, naming the fix, when a device path (not a pyserial URL) is missing or not
+    readable and writable: no reconnect loop can mend either (the env checks before its first
+    connect; later, a vanished path is a USB adapter coming back, and it waits)."""
+    if "://" in url:
+        return
+    if not os.path.exists(url):
+        raise FileNotFoundError(
+            f"{what} {url} does not exist: is it plugged in and powered? (ls /dev/ttyACM* /dev/ttyUSB* /dev/input/ "
+            "lists the candidates; the emulator prints its link)")
+    if not os.access(url, os.R_OK | os.W_OK):
+        try:
+            group = grp.getgrgid(os.stat(url).st_gid).gr_name if grp is not None else "its group"
+        except KeyError:
+            group = "its group"
+        raise PermissionError(
+            f"no permission to read and write {what} {url}: add yourself to {group} (sudo usermod -aG {group} "
+            "$USER, then log in again) or add a udev rule that gives you the device")
+
+
 def _check_counter_channels(channels: Any, calibration: Calibration) -> None:
     """``mouse="board"``: two distinct channel numbers, none of them driving a servo."""
     channels = tuple(channels)
@@ -167,7 +199,8 @@ class HexapodSerialEnv(gym.Env):
         control period or reset pace as long as it is refused (the watchdog would fire in every
         step), and after an unanswered probe the reconnect loop is silent for 1.5 times it
     :param board_error_steps: board error checks in a row that end the episode (and stop
-        learning if they come back after the reset)
+        learning if they come back after the reset); errors on half of the last ten times as
+        many checks do too
     :param silent_mouse_steps: steps with moving servos and a mouse reading exactly zero before
         the env warns (once) that the odometry is not connected
     :param estop: ``"home"`` (Go Home: the board's configured home) or ``"off"`` (then no pulses;
@@ -293,6 +326,7 @@ class HexapodSerialEnv(gym.Env):
         self.max_step_counts = max_step_counts(self.params)
         self.mini_ssc = {"center_us": mini_ssc_center_us, "range_us": mini_ssc_range_us}
         self._log_file = open(traffic_log, "a") if traffic_log is not None else None
+        self._warned_watchdog_off = False
 
         self.board: MaestroBoard | MiniSSCBoard | None = None
         self.odometry: Any = None
@@ -304,13 +338,23 @@ class HexapodSerialEnv(gym.Env):
         self.reconnects = 0
         self.board_faults = 0
         self.odometry_faults = 0
+        self.board_restarts = 0
         estop_registry.register(self)
 
     # -- connection --------------------------------------------------------------------------
     def _wrap(self, port: Any, name: str) -> Any:
         return TrafficLog(port, self._log_file, name) if self._log_file is not None else port
 
+    def _check_paths(self) -> None:
+        """Before the first connect: the board's and the mouse's device paths exist and open."""
+        check_device_path(self.port_url, "the board's port")
+        spec = self.mouse_spec
+        if isinstance(spec, str) and spec != "board":
+            check_device_path(spec.removeprefix("evdev:"), "the mouse")
+
     def _connect(self) -> None:
+        if self.reconnects == 0:
+            self._check_paths()
         port = self._wrap(_open_port(self.port_url, self.baudrate, self.read_timeout), "board")
         self._ports = [port]
         channels = self.calibration.channels
@@ -320,12 +364,29 @@ class HexapodSerialEnv(gym.Env):
                                       detect_baud=self.detect_baud, reply_timeout=self.reply_timeout,
                                       position_limits=limits)
             self._retry(self.board.errors)  # clears old flags and proves the board answers
+            self._check_watchdog(port)
         else:
             servos = self.calibration.servos
             self.board = MiniSSCBoard(port, channels, [(s.min_us, s.max_us) for s in servos],
                                       neutral_us=[s.neutral_us for s in servos],
                                       reply_timeout=self.reply_timeout, **self.mini_ssc)
         self.odometry = self._open_odometry()
+
+    def _check_watchdog(self, port: Any) -> None:
+        """Warn once if the board reports its Serial timeout off (only an emulator can tell):
+        after a SIGKILL or a hung host nothing else sends the servos home."""
+        try:
+            reported = getattr(port, "board_serial_timeout", None)
+        except (serial.SerialException, OSError):
+            return
+        if reported is None or reported > 0 or self._warned_watchdog_off:
+            return
+        self._warned_watchdog_off = True
+        warnings.warn(
+            f"the board on {self.port_url} reports its Serial timeout off: if this process is killed (SIGKILL) or "
+            "hangs, the servos keep their last pulses. Set it (Maestro Control Center, Serial Settings; 1 s suits "
+            "the default control_period), or serve the emulator without --serial-timeout 0", RuntimeWarning,
+            stacklevel=2)
 
     def _open_odometry(self) -> Any:
         spec = self.mouse_spec
@@ -379,11 +440,17 @@ class HexapodSerialEnv(gym.Env):
         alpha_mid = self.calibration.joint_range["alpha"][1]
         return np.array([alpha_mid, BETA_MIN, alpha_mid, BETA_MIN])
 
-    def _read_joints(self, targets: np.ndarray, elapsed: float) -> np.ndarray:
+    def _read_joints(self, targets: np.ndarray, elapsed: float, info: dict[str, Any] | None = None) -> np.ndarray:
+        """The joints read back (dead-reckoned without read-back or with the servos off). With
+        ``info`` (a step, targets just sent, no error flag that sends them home): every servo
+        reading 0, off, means the board forgot its targets, as a board does that restarted
+        (``info["board_restarted"]``)."""
         if self.board.supports_readback:
             pulses = self._retry(self.board.read_pulses)
             if np.all(pulses > 0):
                 return self.calibration.joints(pulses)
+            if info is not None and not pulses.any():
+                info["board_restarted"] = True
         params = self.params.copy()  # no read-back (or servos off): dead-reckon the servos
         params[P_CONTROL_PERIOD] = max(elapsed, 1e-9)
         return servo_step(self.joints, targets, np.zeros(SERVO_NOISE_SIZE), params)
@@ -393,17 +460,29 @@ class HexapodSerialEnv(gym.Env):
         if self.odometry is None:
             return 0, 0
         forward, lateral = self.odometry.read()
-        if max(abs(forward), abs(lateral)) <= self.max_step_counts:
+        if all(np.isfinite((forward, lateral))) and max(abs(forward), abs(lateral)) <= self.max_step_counts:
             return int(forward), int(lateral)
         self.odometry_faults += 1
         info["odometry_fault"] = True
         if self.odometry_faults == 1 or self.odometry_faults % 100 == 0:
             logger.warning(
-                "odometry read (%d, %d) counts in one step, more than the robot can move (%.0f: twice a full "
-                "stance stroke at counts_per_mm=%.2f): a corrupted reading, taken as 0 (%d so far). If your "
+                "odometry read (%s, %s) counts in one step: unknown (NaN), or more than the robot can move (%.0f: "
+                "twice a full stance stroke at counts_per_mm=%.2f): a corrupted reading, taken as 0 (%d so far). If your "
                 "mouse has more than 200 counts per inch, pass params={'counts_per_mm': CPI / 25.4}",
                 forward, lateral, self.max_step_counts, self.params[P_COUNTS_PER_MM], self.odometry_faults)
         self.odometry.discard()  # resynchronise (board counters: fresh baselines)
+        return 0, 0
+
+    def _board_restarted(self) -> tuple[int, int]:
+        """The board restarted (a power cycle behind the same port): its counters started again
+        from 0, so this step's motion is unknown; fresh odometry baselines, reward 0, and the
+        episode ends (the next reset moves to the stance again)."""
+        self.board_restarts += 1
+        logger.warning("every servo on %s reads off although targets were just sent, with no error flag: the board "
+                       "restarted (power?); reward 0 for this step, odometry restarted, ending the episode (%d so far)",
+                       self.port_url, self.board_restarts)
+        if self.odometry is not None:
+            self.odometry.discard()
         return 0, 0
 
     def _watch_mouse(self, joints_before: np.ndarray, counts: tuple[int, int]) -> None:
@@ -437,12 +516,12 @@ class HexapodSerialEnv(gym.Env):
         if verdict == ErrorStreak.STOP:
             streak = self._error_streak
             raise PersistentBoardError(
-                f"the board on {self.port_url} reported errors on {streak.length} checks in a row, and they came "
+                f"the board on {self.port_url} reported errors {streak.describe()}, and they came "
                 f"back after a reset: {maestro.describe(maestro.MaestroError(streak.flags))}. Likely cause: "
                 f"{maestro.likely_causes(maestro.MaestroError(streak.flags))}. Stopped, servos sent home")
         if verdict == ErrorStreak.END_EPISODE:
-            logger.error("board errors on %d checks in a row (%s): ending the episode; they must clear by the "
-                         "next reset", self._error_streak.limit, maestro.describe(maestro.MaestroError(flags)))
+            logger.error("board errors %s (%s): ending the episode; they must clear by the next reset",
+                         self._error_streak.describe(), maestro.describe(maestro.MaestroError(flags)))
             if info is not None:
                 info["board_errors_persist"] = True
             return True
@@ -521,7 +600,7 @@ class HexapodSerialEnv(gym.Env):
         targets = reflex_targets(self.joints, action, self.params)
         pulses = self.calibration.pulses(targets)
         info: dict[str, Any] = {"link_lost": False, "overrun": False, "board_errors": 0,
-                                "board_errors_persist": False, "odometry_fault": False}
+                                "board_errors_persist": False, "odometry_fault": False, "board_restarted": False}
         joints_before = self.joints
         try:
             sent = time.monotonic()
@@ -542,8 +621,12 @@ class HexapodSerialEnv(gym.Env):
             if flags & maestro.COMMAND_LOST_ERRORS:
                 self.board.set_pulses(pulses)  # the board ignored a command: say it again
             truncated = self._board_errors(flags, info)
-            self.joints = self._read_joints(targets, time.monotonic() - sent)
-            forward, lateral = self._read_odometry(info)
+            self.joints = self._read_joints(targets, time.monotonic() - sent, None if flags else info)
+            if info["board_restarted"]:
+                forward, lateral = self._board_restarted()
+                truncated = True
+            else:
+                forward, lateral = self._read_odometry(info)
         except PersistentBoardError:
             self.emergency_stop()
             raise
