@@ -49,7 +49,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.cartpole_deep import DEEP_DOMAIN, run_deep_cartpole
-from benchmarks.experiment_cli import SweepOptions, experiment_main
+from benchmarks.common.experiment_cli import SweepOptions, experiment_main
 from benchmarks.exploration_rule import choose_temperatures
 from sb3_traces.sweep import make_grid
 

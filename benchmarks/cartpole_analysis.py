@@ -16,6 +16,8 @@ from typing import Any, Iterable
 
 import numpy as np
 
+from benchmarks.common.stats import order_statistic_rank, significant
+
 
 def lower_bounds(results: Iterable[dict[str, Any]]) -> tuple[np.ndarray, np.ndarray]:
     """``(trials, censored)``: trials to criterion, or the trials a censored run ran (its lower bound)."""
@@ -23,18 +25,6 @@ def lower_bounds(results: Iterable[dict[str, Any]]) -> tuple[np.ndarray, np.ndar
     censored = np.array([bool(r["censored"]) for r in results])
     trials = np.array([float(r["trials"] if r["censored"] else r["trials_to_criterion"]) for r in results])
     return trials, censored
-
-
-def order_statistic_rank(n: int, tail: float = 0.025) -> int:
-    """The largest ``j`` (1-based) with ``P(Binomial(n, 1/2) < j) <= tail``: the 95 % interval of a
-    median is ``x_(j) .. x_(n+1-j)`` (j = 6 of 20, 2 of 10); 0 when n is too small for one."""
-    cumulative, j = 0.0, 0
-    for k in range(n + 1):
-        cumulative += math.comb(n, k) / 2.0**n
-        if cumulative > tail:
-            break
-        j = k + 1
-    return j
 
 
 @dataclass(frozen=True)
@@ -118,14 +108,6 @@ class Ratio:
         core = f"{significant(self.low)}x" if self.low == self.high else f"{significant(self.low)}-{significant(self.high)}x"
         high = "∞" if math.isinf(self.ci_high) else significant(self.ci_high)
         return f"{core} [{significant(self.ci_low)}-{high}]"
-
-
-def significant(x: float) -> str:
-    """Three significant digits, thousands separated, never in exponent form (1,990; 4.56; 0.00123)."""
-    if x == 0.0 or not math.isfinite(x):
-        return f"{x:g}"
-    digits = 2 - math.floor(math.log10(abs(x)))
-    return f"{round(x, digits):,.{max(digits, 0)}f}"
 
 
 def _over(a: float, b: float) -> float:

@@ -28,7 +28,7 @@ import numpy as np
 
 from benchmarks.cartpole import BOLTZMANN_LEARNERS, OWN_EXPLORATION
 from benchmarks.cartpole_analysis import CensoredMedian, Ratio, censored_median, quartile_ratio, ratio
-from benchmarks.stats import mean_ci
+from benchmarks.common.stats import mean_ci
 
 AGREES, PARTLY, NOT_REPRODUCED = "agrees", "partly", "not reproduced"
 PAPER_BOXES = "boxes_sl"

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.cartpole_claims import Condition, display
-from benchmarks.stats import mean_ci
+from benchmarks.common.stats import mean_ci
 
 MARKERS = {"boxes_sl": "s", "boxes": "D", "ahc": "^", "qlearning": "o", "ptrace": "v", "qtrace": "P", "ctrace": "X"}
 ARROW = 2.2  # a censored median's arrow spans this factor on the log axis

@@ -29,8 +29,8 @@ from benchmarks.cartpole_claims import (
 )
 from benchmarks.cartpole_figures import write_figure
 from benchmarks.exploration_rule import choice_stability
-from benchmarks.markdown import markdown_table
-from benchmarks.stats import format_ci
+from benchmarks.common.markdown import markdown_table
+from benchmarks.common.stats import format_ci
 from sb3_traces.sweep import ResultsFile
 
 CENSORED = (
@@ -413,7 +413,7 @@ def recorded(scale: str, out: Path) -> list[dict[str, Any]]:
 
 def main(argv: list[str] | None = None) -> None:
     from benchmarks import reproduce
-    from benchmarks.experiment_cli import SCALES, default_output
+    from benchmarks.common.experiment_cli import SCALES, default_output
 
     parser = argparse.ArgumentParser(prog="python -m benchmarks.cartpole_report",
                                      description="Rewrite the cart-pole report from the runs on file (runs nothing).")

@@ -43,8 +43,8 @@ from typing import Any
 import numpy as np
 
 from benchmarks.defaults import score as greedy_score
-from benchmarks.experiment_cli import SweepOptions, experiment_main
-from benchmarks.markdown import markdown_table
+from benchmarks.common.experiment_cli import SweepOptions, experiment_main
+from benchmarks.common.markdown import markdown_table
 from sb3_traces.sweep import ResultsFile, make_grid, run_id
 
 TASKS = {

@@ -29,10 +29,10 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from benchmarks.experiment_cli import SweepOptions, experiment_main
-from benchmarks.markdown import markdown_table
+from benchmarks.common.experiment_cli import SweepOptions, experiment_main
+from benchmarks.common.markdown import markdown_table
 from benchmarks.nonmarkov_reference import deterministic, memoryless_payoff
-from benchmarks.stats import proportion_ci
+from benchmarks.common.stats import proportion_ci
 from sb3_traces.sweep import make_grid
 
 Q_TABLE_LEARNERS = ("ctrace", "ptrace", "qtrace", "qlearning", "sarsa_lambda", "q_lambda")

@@ -33,7 +33,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 from benchmarks.deep_baselines import DEEP_ALGOS, make_deep_model
-from benchmarks.experiment_cli import SweepOptions, experiment_main
+from benchmarks.common.experiment_cli import SweepOptions, experiment_main
 from benchmarks.hexapod_analysis import LEARNERS
 from benchmarks.hexapod_best_box import find_best_box_policy
 from benchmarks.hexapod_gait_values import gait_values

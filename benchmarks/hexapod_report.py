@@ -23,8 +23,8 @@ from benchmarks.hexapod_criteria import COMPARABLE_SHARE, HOLD_STEPS, steps_summ
 from benchmarks.hexapod_figures import LEARNER_LABELS, figure_five, sensitivity_maps
 from benchmarks.hexapod_rollouts import GAIT_TABLE, roll_out, table_policy
 from benchmarks.hexapod_rule import REWARD_UNIT, Setting, q_init_for, setting_label
-from benchmarks.markdown import markdown_table
-from benchmarks.stats import format_ci
+from benchmarks.common.markdown import markdown_table
+from benchmarks.common.stats import format_ci
 from sb3_traces.sweep.grid import canonical_json
 
 STYLES = {

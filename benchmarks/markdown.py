@@ -1,12 +1,4 @@
-"""Markdown pieces of the experiment reports."""
+"""The former place of :mod:`benchmarks.common.markdown`, kept only for ``benchmarks/deep_ctrace*.py``
+until they import from ``benchmarks.common``; new code imports :mod:`benchmarks.common.markdown`."""
 
-from __future__ import annotations
-
-from typing import Any
-
-
-def markdown_table(header: list[str], rows: list[list[Any]]) -> str:
-    """A GitHub Markdown table."""
-    lines = ["| " + " | ".join(map(str, header)) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(map(str, row)) + " |" for row in rows]
-    return "\n".join(lines)
+from benchmarks.common.markdown import markdown_table  # noqa: F401

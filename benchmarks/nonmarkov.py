@@ -23,10 +23,10 @@ import numpy as np
 from stable_baselines3.common.monitor import Monitor
 
 from benchmarks.deep_baselines import DEEP_ALGOS, make_deep_model
-from benchmarks.experiment_cli import SweepOptions, experiment_main
-from benchmarks.markdown import markdown_table
+from benchmarks.common.experiment_cli import SweepOptions, experiment_main
+from benchmarks.common.markdown import markdown_table
 from benchmarks.nonmarkov_reference import memoryless_payoff, reference_points, deterministic
-from benchmarks.stats import format_ci, mean_ci
+from benchmarks.common.stats import format_ci, mean_ci
 from sb3_traces.registry import ALGOS
 from sb3_traces.sweep import make_grid
 

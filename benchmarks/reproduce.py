@@ -24,10 +24,10 @@ from typing import Any
 import numpy as np
 
 from benchmarks import cartpole, hexapod, nonmarkov, step_size_study
-from benchmarks.experiment_cli import RESULTS_ROOT, SCALES, SweepOptions
-from benchmarks.markdown import markdown_table
+from benchmarks.common.experiment_cli import RESULTS_ROOT, SCALES, SweepOptions
+from benchmarks.common.markdown import markdown_table
 from benchmarks.nonmarkov_reference import reference_points
-from benchmarks.stats import difference_ci, format_ci, verdict
+from benchmarks.common.stats import difference_ci, format_ci, verdict
 from sb3_traces.common.docstrings import first_sentence
 
 DISCUSSION = Path(__file__).resolve().parent / "discussion.md"

@@ -23,7 +23,7 @@ import os
 import sys
 from pathlib import Path
 
-from benchmarks.experiment_cli import parse_arguments
+from benchmarks.common.experiment_cli import parse_arguments
 from benchmarks.study4.analysis import summarise
 from benchmarks.study4.figures import learning_curve_figure, step_size_figure
 from benchmarks.study4.grid import get_scale, study_grid

@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.stats import mean_ci
+from benchmarks.common.stats import mean_ci
 from benchmarks.study4.domains import DOMAINS, Domain
 
 TOLERANCE = 0.10

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from benchmarks.cartpole_analysis import censored_median, order_statistic_rank, ratio
+from benchmarks.cartpole_analysis import censored_median, ratio
 from benchmarks.exploration_rule import choose_temperatures
 from benchmarks.nonmarkov_reference import (
     best_memoryless_payoff,
@@ -19,7 +19,7 @@ from benchmarks.nonmarkov_reference import (
     reference_points,
     td_fixed_point,
 )
-from benchmarks.stats import mean_ci, proportion_ci, t_quantile
+from benchmarks.common.stats import mean_ci, order_statistic_rank, proportion_ci, t_quantile
 
 
 @pytest.mark.parametrize("df, expected", [(1, 12.706205), (4, 2.776445), (9, 2.262157), (19, 2.093024), (100, 1.983972)])
@@ -115,7 +115,7 @@ def test_ratios_of_censored_medians_are_bounds():
 
 
 def test_welch_difference_by_hand():
-    from benchmarks.stats import difference_ci, verdict
+    from benchmarks.common.stats import difference_ci, verdict
 
     a, b = [1.0, 2.0, 3.0], [4.0, 6.0, 8.0]
     difference, half = difference_ci(a, b)

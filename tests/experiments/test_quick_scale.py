@@ -15,9 +15,9 @@ import pytest
 from benchmarks import cartpole, hexapod, nonmarkov
 from benchmarks.cartpole_analysis import censored_median
 from benchmarks.cartpole_claims import display
-from benchmarks.experiment_cli import SweepOptions
+from benchmarks.common.experiment_cli import SweepOptions
 from benchmarks.nonmarkov_reference import deterministic, memoryless_payoff
-from benchmarks.stats import format_ci
+from benchmarks.common.stats import format_ci
 from sb3_traces.registry import ALGOS
 from sb3_traces.runner import cartpole_robustness, run_cartpole, run_nonmarkov
 

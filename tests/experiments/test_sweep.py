@@ -81,7 +81,7 @@ def test_report_only_runs_nothing_and_returns_what_has_run(tmp_path):
 
 
 def test_report_only_flag_reaches_the_sweep():
-    from benchmarks.experiment_cli import parse_arguments
+    from benchmarks.common.experiment_cli import parse_arguments
 
     assert parse_arguments("nonmarkov", ["--report-only"])[2].report_only
     assert not parse_arguments("nonmarkov", [])[2].report_only
