@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from benchmarks.reference_loop import check_same_work
+from benchmarks.throughput.reference_loop import check_same_work
 from sb3_traces.runner import run_cartpole
 
 
@@ -26,7 +26,7 @@ def test_the_check_fails_on_other_work():
 
 @pytest.mark.slow
 def test_the_throughput_benchmark_writes_its_report(tmp_path):
-    from benchmarks import throughput
+    from benchmarks.throughput import measure as throughput
 
     result = throughput.main(["--scale", "quick", "--out", str(tmp_path)])
     text = (tmp_path / "throughput.md").read_text()

@@ -42,7 +42,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 import sb3_traces  # noqa: F401  (registers the envs)
-from benchmarks.reference_loop import check_same_work, hand_written_q_learning
+from benchmarks.throughput.reference_loop import check_same_work, hand_written_q_learning
 from sb3_traces.common.docstrings import first_sentence
 from sb3_traces.common.traces import CONTINUING, TERMINATED
 from sb3_traces.envs.cartpole.dynamics import cartpole_params
@@ -51,7 +51,7 @@ from sb3_traces.runner import run_cartpole
 from sb3_traces.runner.cartpole import cartpole_env_step, cartpole_reset
 from sb3_traces.runner.specialise import bind_learner, unbound_learner
 
-RESULTS = pathlib.Path(__file__).resolve().parent / "results"
+RESULTS = pathlib.Path(__file__).resolve().parents[1] / "results"
 ENV_ID = "NoisyCartPoleBoxes-v0"
 DEEP_ENV_ID = "NoisyCartPole-v0"
 #: "the noisy cart-pole": model 1 at 3 %, sensor noise and disturbance both on (8 normals a step)
