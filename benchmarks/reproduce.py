@@ -17,40 +17,63 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
-import numpy as np
-
-from benchmarks import cartpole, hexapod, nonmarkov, step_size_study
+from benchmarks.cartpole import summary as cartpole_summary
+from benchmarks.cartpole.report import superseded
+from benchmarks.cartpole.run import run as run_cartpole
 from benchmarks.common.experiment_cli import RESULTS_ROOT, SCALES, SweepOptions
 from benchmarks.common.markdown import markdown_table
-from benchmarks.nonmarkov_reference import reference_points
-from benchmarks.common.stats import difference_ci, format_ci, verdict
+from benchmarks.hexapod import report as hexapod_report
+from benchmarks.hexapod.run import run as run_hexapod
+from benchmarks.nonmarkov import summary as nonmarkov_summary
+from benchmarks.nonmarkov.run import run as run_nonmarkov
+from benchmarks.study4 import summary as study4_summary
+from benchmarks.study4.run import run as run_study4
 from sb3_traces.common.docstrings import first_sentence
 
 DISCUSSION = Path(__file__).resolve().parent / "discussion.md"
 
 
-def _by_algorithm(records: list[dict[str, Any]], metric) -> dict[str, list[float]]:
-    grouped: dict[str, list[float]] = {}
-    for record in records:
-        grouped.setdefault(record["key"]["algorithm"], []).append(metric(record))
-    return grouped
+@dataclass(frozen=True)
+class Experiment:
+    """One experiment of REPORT.md: how it runs and what it adds to the report.
+
+    :param name: its results folder under the output root (and its ``--only`` choice)
+    :param title: its row of the "How these results were made" table
+    :param command: the module of ``python -m benchmarks.<command>``
+    :param report: its own report, relative to its folder
+    :param run: ``run(scale, folder, options) -> records``: the sweep (or, report-only, the runs on file)
+    :param section: ``section(records) -> (lines, claims rows)``: its section and its rows of the claims table
+    :param extra_seconds: worker seconds its records do not hold (e.g. the first legs of continued runs)
+    """
+
+    name: str
+    title: str
+    command: str
+    report: str
+    run: Callable[[str, Path, SweepOptions], list[dict[str, Any]]]
+    section: Callable[[list[dict[str, Any]]], tuple[list[str], list[list[str]]]]
+    extra_seconds: Callable[[Path, list[dict[str, Any]]], float] = lambda folder, records: 0.0
 
 
-def _comparison(claim: str, values: dict[str, list[float]], a: str, b: str, unit: str, digits: int = 3,
-                lower_is_better: bool = False) -> list[str]:
-    """One row of the claims table: the claim "a is better than b" against Welch's interval."""
-    if a not in values or b not in values:
-        return [claim, f"not measured ({a} or {b} missing)", "-"]
-    difference, half = difference_ci(values[a], values[b])
-    measured = f"{a} − {b} = {difference:.{digits}f} ± {half:.{digits}f} {unit}"
-    outcome = verdict(difference, half)
-    better, worse = ("lower", "higher") if lower_is_better else ("higher", "lower")
-    label = {better: "agrees", worse: "disagrees (the other way round)"}.get(outcome, "no clear difference")
-    return [claim, measured, label]
+def _continued_first_legs(folder: Path, records: list[dict[str, Any]]) -> float:
+    return sum(r["elapsed_s"] for r in superseded(folder, records))
+
+
+#: the experiments with records, in the order REPORT.md shows them (a new one: one entry here)
+EXPERIMENTS = (
+    Experiment("cartpole", "1. noisy pole-and-cart", "cartpole", "report.md", run_cartpole, cartpole_summary.summary,
+               _continued_first_legs),
+    Experiment("nonmarkov", "2. non-Markov problem", "nonmarkov", "report.md", run_nonmarkov, nonmarkov_summary.summary),
+    Experiment("hexapod", "3. hexapod", "hexapod", "report.md", run_hexapod, hexapod_report.summary),
+)
+#: the order they run in (shortest first)
+RUN_ORDER = ("nonmarkov", "hexapod", "cartpole")
+#: study 4 keeps its own report (``REPORT.md`` of its folder); REPORT.md links it and shows its headline table
+STUDY4 = ("4. step-size study", "study4", "study4/REPORT.md")
 
 
 def worker_time(seconds: float) -> str:
@@ -62,127 +85,21 @@ def worker_time(seconds: float) -> str:
     return f"{seconds:.1f} worker-seconds"
 
 
-def nonmarkov_section(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
-    payoff = _by_algorithm(records, lambda r: r["result"]["mean_payoff"])
-    optimal = _by_algorithm(records, lambda r: float(r["result"]["greedy_payoff"] == 1.0))
-    refs = reference_points(nonmarkov.TEMPERATURE, nonmarkov.GAMMA)
-    trials = records[0]["key"]["settings"]["trials"]
-    seeds = sorted({r["key"]["seed"] for r in records})
-    rows = [[n, format_ci(v), f"{int(sum(optimal[n]))}/{len(v)}"] for n, v in payoff.items()]
-    lines = [
-        "## 2. Non-Markov decision problem (the paper's Table 1)",
-        "",
-        f"{trials:,} trials per run, seeds {seeds[0]}-{seeds[-1]}, average payoff per trial including learning. "
-        f"Reference points by exact enumeration: random {refs['random']:.3f}, optimal {refs['optimal']:.3f} "
-        f"(a memoryless policy achieves it), best a TD learner settles on {refs['td_greedy']:.3f}; acting with "
-        f"Boltzmann T = 1 at the TD fixed point gives {refs['td_behaviour']:.3f}, at P-Trace's good fixed point "
-        f"{refs['ptrace_good_behaviour']:.3f}. Full table per seed: [nonmarkov/report.md](nonmarkov/report.md).",
-        "",
-        markdown_table(["algorithm", "payoff per trial (mean ± 95 % CI)", "runs ending on the optimal policy"], rows),
-        "",
-        "![non-Markov payoff](nonmarkov/payoff_curves.png)",
-        "",
-    ]
-    claims = [
-        _comparison("Non-Markov: actual returns (P-Trace) beat 1-step TD (QL)", payoff, "ptrace", "qlearning", "per trial"),
-        _comparison("Non-Markov: C-Trace beats 1-step QL", payoff, "ctrace", "qlearning", "per trial"),
-        _comparison("Non-Markov: pure actual returns (P-Trace) beat the TD hybrid Q-Trace (our reading of the argument)", payoff, "ptrace", "qtrace", "per trial"),
-    ]
-    return lines, claims
-
-
-def hexapod_section(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
-    """Section 3 and its claims rows, from ``hexapod.run``'s records (``hexapod_report``)."""
-    from benchmarks.hexapod_report import summary
-
-    return summary(records)
-
-
-def cartpole_section(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
-    """Section 1: the headline learning times and robustness of the primary grid, the full claims
-    table (every claim per reading, model and temperature); the main table gets the primary rows and
-    each reading's "orders of magnitude at 8 %" row."""
-    from benchmarks import cartpole_report
-
-    tuning, primary, variants, deep = cartpole_report.split(records)
-    chosen = cartpole.choose(tuning)[0]
-    found = cartpole_report.claims(primary, variants, chosen)
-    names = cartpole_report.learner_names(primary)
-    rows = []
-    primary_conditions = cartpole_report.primary_conditions(primary, chosen)
-    for condition in primary_conditions:
-        shown = [level for level in cartpole.HEADLINE_LEVELS if level in condition.levels()]
-        for name in names:
-            medians = [condition.median(name, level) for level in shown]
-            robust = [format_ci(condition.robustness(name, [level]), 1) for level in (shown[0], shown[-1])]
-            rows.append([condition.label, cartpole_report.display(name),
-                         *[m.text(interval=False) if m else "-" for m in medians], *robust])
-        header_levels = shown
-    # the grid's own caps (a continued run has a larger step cap)
-    caps = {"max_trials": primary[0]["key"]["settings"]["max_trials"],
-            "max_steps": min(r["key"]["settings"]["max_steps"] for r in primary)}
-    lines = [
-        "## 1. Noisy pole-and-cart",
-        "",
-        f"{len(primary):,} primary runs: the literal reading of the noise (sensor noise and a disturbance of the true "
-        f"state every step), both noise models, {cartpole_report.runs_per_cell(*primary_conditions)} seeds per cell, random start "
-        f"states, caps {caps['max_trials']:,} trials or {caps['max_steps']:,} steps; {len(variants):,} variant runs "
-        "(alternative readings on model 1, the zero start, the temperature). "
-        + cartpole_report.CENSORED + " " + cartpole_report.censoring_summary(primary, variants)
-        + " Per-level tables, the exploration rule, every variant and the SB3 baselines "
-        "(an earlier protocol): [cartpole/report.md](cartpole/report.md).",
-        "",
-        markdown_table(["reading, model", "algorithm", *[f"median trials, {level:.0%}" for level in header_levels],
-                        f"robustness {header_levels[0]:.0%}", f"robustness {header_levels[-1]:.0%}"], rows),
-        "",
-        "![learning time](cartpole/learning_time.png)",
-        "",
-        "![robustness](cartpole/robustness.png)",
-        "",
-        "### The paper's claims, per reading, model and temperature",
-        "",
-        "Thresholds (ours; the claims are qualitative) in `benchmarks/cartpole_claims.py`.",
-        "",
-        markdown_table(["claim", "reading, model", "measured", "verdict"], [c.row() for c in found]),
-        "",
-    ]
-    headline = [c for c in found if c.condition.startswith("literal") and "T =" not in c.condition
-                and "zero start" not in c.condition or c.claim.startswith("(1) at 8 %")]
-    return lines, [[f"Cart-pole ({c.condition}): {c.claim}", c.measured, c.verdict] for c in headline]
-
-
-def study4_section(report: Path, out: Path) -> list[str]:
-    """Section 4: the conclusion's step-size study (its own report, linked, with its headline table)."""
-    text = report.read_text()
-    start = text.find("| domain |")
-    table = text[start:text.find("\n\n", start)] if start >= 0 else ""
-    link = report.relative_to(out).as_posix()
-    return [
-        "## 4. The conclusion's study: C-Trace against SARSA(lambda), step-size sensitivity",
-        "",
-        f"Set-up, sensitivity measure, claim-by-claim verdicts and discussion: [{link}]({link}).",
-        "",
-        table,
-        "",
-        f"![score against step size]({report.parent.relative_to(out).as_posix()}/step_size_sensitivity.png)",
-        "",
-    ]
-
-
 def write_summary(
     scale: str, out: Path, results: dict[str, list[dict[str, Any]]], elapsed: float, study4_report: Path | None = None
 ) -> str:
     sections, claims = [], []
-    run_seconds = sum(r["elapsed_s"] for records in results.values() for r in records)
-    if results.get("cartpole"):  # the continued runs' first legs were run too
-        from benchmarks.cartpole_report import superseded
-
-        run_seconds += sum(r["elapsed_s"] for r in superseded(out / "cartpole", results["cartpole"]))
-    for name, section in (("cartpole", cartpole_section), ("nonmarkov", nonmarkov_section), ("hexapod", hexapod_section)):
-        if results.get(name):
-            lines, found = section(results[name])
+    run_seconds = 0.0
+    for experiment in EXPERIMENTS:
+        records = results.get(experiment.name)
+        if records:
+            run_seconds += sum(r["elapsed_s"] for r in records) + experiment.extra_seconds(out / experiment.name, records)
+            lines, found = experiment.section(records)
             sections += lines
             claims += found
+    made = [[e.title, f"`python -m benchmarks.{e.command} --scale {scale}`", f"[{e.name}/{e.report}]({e.name}/{e.report})"]
+            for e in EXPERIMENTS]
+    made.append([STUDY4[0], f"`python -m benchmarks.{STUDY4[1]} --scale {scale}`", f"[{STUDY4[2]}]({STUDY4[2]})"])
     text = [
         f"# Reproducing Pendrith & Ryan (ICML 1996): {scale} scale",
         "",
@@ -194,13 +111,7 @@ def write_summary(
         "",
         "## How these results were made",
         "",
-        markdown_table(["experiment", "command (one experiment alone)", "report"], [
-            ["1. noisy pole-and-cart", f"`python -m benchmarks.cartpole --scale {scale}`", "[cartpole/report.md](cartpole/report.md)"],
-            ["2. non-Markov problem", f"`python -m benchmarks.nonmarkov --scale {scale}`", "[nonmarkov/report.md](nonmarkov/report.md)"],
-            ["3. hexapod", f"`python -m benchmarks.hexapod --scale {scale}`", "[hexapod/report.md](hexapod/report.md)"],
-            ["4. step-size study", f"`python -m benchmarks.step_size_study --scale {scale}`",
-             "[study4/REPORT.md](study4/REPORT.md)"],
-        ]),
+        markdown_table(["experiment", "command (one experiment alone)", "report"], made),
         "",
         "Scales, seeds and budgets are the `SCALES` tables at the top of each module; the reports state "
         "them. `--backend ray --ray-address auto` runs the same sweep on a Ray cluster; a killed sweep resumes.",
@@ -214,34 +125,13 @@ def write_summary(
         markdown_table(["claim", "measured", "verdict"], claims),
         "",
         *sections,
-        *(study4_section(study4_report, out) if study4_report else []),
+        *(study4_summary.summary(study4_report, out) if study4_report else []),
     ]
     if scale == "paper" and DISCUSSION.exists():
         text += [DISCUSSION.read_text()]
     report = "\n".join(text)
     (out / "REPORT.md").write_text(report)
     return report
-
-
-def refresh_cartpole(out: Path, records: list[dict[str, Any]]) -> str:
-    """Rewrite the cart-pole parts of an existing ``REPORT.md`` in ``out`` from ``records`` without
-    running anything (the other experiments' sections stay as they are): section 1, the cart-pole
-    rows of the claims table, and the appended discussion (as ``discussion.md`` now reads)."""
-    path = out / "REPORT.md"
-    text = path.read_text()
-    lines, claims = cartpole_section(records)
-    start, end = text.index("## 1. Noisy pole-and-cart"), text.index("## 2. ")
-    text = text[:start] + "\n".join(lines) + "\n" + text[end:]
-    table = [line for line in text.splitlines() if line.startswith("| Cart-pole")]
-    if table:
-        rows = markdown_table(["claim", "measured", "verdict"], claims).splitlines()[2:]
-        first = text.index(table[0])
-        last = text.index(table[-1]) + len(table[-1])
-        text = text[:first] + "\n".join(rows) + text[last:]
-    if DISCUSSION.exists() and "## Discussion" in text:
-        text = text[:text.index("## Discussion")] + DISCUSSION.read_text()
-    path.write_text(text)
-    return text
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -252,7 +142,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--ray-address", default=None)
     parser.add_argument("--no-progress", action="store_true")
-    parser.add_argument("--only", nargs="*", choices=("cartpole", "nonmarkov", "hexapod", "study4"), default=None,
+    parser.add_argument("--only", nargs="*", choices=(*(e.name for e in EXPERIMENTS), "study4"), default=None,
                         help="run only these experiments (the summary also covers the others' runs already in their results files)")
     parser.add_argument("--report-only", action="store_true",
                         help="run nothing; write every report from the runs already in the results files")
@@ -261,14 +151,15 @@ def main(argv: list[str] | None = None) -> None:
     options = SweepOptions(args.backend, args.workers, args.ray_address, not args.no_progress, args.report_only)
     start = time.perf_counter()
     results = {}
-    for name, module in (("nonmarkov", nonmarkov), ("hexapod", hexapod), ("cartpole", cartpole)):
+    by_name = {e.name: e for e in EXPERIMENTS}
+    for name in RUN_ORDER:
         selected = args.only is None or name in args.only
         if selected or any((out / name).glob("*.jsonl")):
-            results[name] = module.run(args.scale, out / name, options if selected else replace(options, report_only=True))
+            results[name] = by_name[name].run(args.scale, out / name, options if selected else replace(options, report_only=True))
     study4_report = None
     study4_selected = args.only is None or "study4" in args.only
     if study4_selected or (out / "study4" / f"results_{args.scale}.jsonl").exists():
-        study4_report = step_size_study.run(
+        study4_report = run_study4(
             args.scale, out / "study4", max_workers=args.workers, progress_bar=not args.no_progress, backend=args.backend,
             ray_address=args.ray_address, report_only=args.report_only or not study4_selected
         )

@@ -393,14 +393,17 @@ def _source_url() -> str:
 
 
 def _scripts(folder: Path) -> dict[str, Path]:
-    """The runnable scripts of ``folder``: those defining ``main`` or a ``__main__`` block (not the
-    helper modules they share)."""
+    """The runnable scripts of ``folder``: modules defining ``main`` or a ``__main__`` block (not the
+    helper modules they share), and packages with a ``__main__.py`` (by their ``__init__.py``)."""
     scripts = {}
     for path in sorted(folder.glob("*.py")):
         source = path.read_text()
         if not path.stem.startswith("_") and (_defines_main(path) or "__main__" in source):
             scripts[path.stem] = path
-    return scripts
+    for path in sorted(folder.glob("*/__main__.py")):
+        if not path.parent.name.startswith("_") and (path.parent / "__init__.py").is_file():
+            scripts[path.parent.name] = path.parent / "__init__.py"
+    return dict(sorted(scripts.items()))
 
 
 def _description(path: Path) -> str:
@@ -434,9 +437,13 @@ def bench(args: argparse.Namespace) -> int:
     if args.name not in scripts:
         raise UserError(f"no benchmark {args.name!r} in {folder}; available: {', '.join(scripts) or 'none'}")
     path = scripts[args.name]
-    sys.path.insert(0, str(folder.parent))  # so that ``from benchmarks.stats import ...`` works
+    sys.path.insert(0, str(folder.parent))  # so that ``from benchmarks.common.stats import ...`` works
     saved_argv = sys.argv
     try:
+        if path.name == "__init__.py":  # a package: its ``__main__.py``, as ``python -m`` runs it
+            sys.argv = [str(path.parent), *args.args]
+            runpy.run_path(str(path.parent), run_name="__main__")
+            return 0
         if _defines_main(path):
             spec = importlib.util.spec_from_file_location(f"{folder.name}.{args.name}", path)
             module = importlib.util.module_from_spec(spec)

@@ -4,5 +4,6 @@ Pieces, read in order: ``domains.py`` (what is run and scored, the exploration r
 ``env_functions.py`` + ``episodic_loop.py`` (one compiled loop per run, equal to the SB3
 ``learn()`` path draw for draw), ``run_one.py`` (one run; the sweep's run function),
 ``grid.py`` (the sweep grid per scale), ``analysis.py`` (means, CIs, best lambda, sensitivity),
-``figures.py`` and ``report.py``. The entry point is ``benchmarks/step_size_study.py``.
+``figures.py`` and ``report.py``; ``run.py`` runs the sweep and writes the report (``python -m
+benchmarks.study4``).
 """

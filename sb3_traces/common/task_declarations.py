@@ -15,7 +15,7 @@ parameter takes the declared value, and anything passed wins.
   walk improves with exploration up to random actions, while its walk during learning holds up to
   a point and then falls; on the cart-pole, exploration beyond a little drops the pole. The
   hexapod declares the largest ratio at which every learner's on-line walk stays within 5 % of its
-  best (``benchmarks/default_exploration.py``; the measurements are in ``docs/algorithms.md``).
+  best (``benchmarks/defaults/exploration.py``; the measurements are in ``docs/algorithms.md``).
 """
 
 from __future__ import annotations

@@ -88,7 +88,7 @@ def test_bench_lists_whole_first_sentences(capsys):
 
     assert main(["bench"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert {"reproduce", "nonmarkov", "hexapod", "step_size_study", "throughput"} <= {line.split()[0] for line in lines}
+    assert {"reproduce", "nonmarkov", "hexapod", "study4", "throughput"} <= {line.split()[0] for line in lines}
     for line in lines:
         assert line.rstrip().endswith((".", ")")), f"cut mid-sentence: {line!r}"
     reproduce = next(line for line in lines if line.startswith("reproduce "))

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from benchmarks.default_exploration import LEARNERS, RATIOS, TASKS, chosen_ratios, online_shares, rule_tasks, successes
+from benchmarks.defaults.exploration import LEARNERS, RATIOS, TASKS, chosen_ratios, online_shares, rule_tasks, successes
 
 REPO = Path(__file__).resolve().parents[2]
 NAMES = {"C-Trace": "ctrace", "Q-Trace": "qtrace", "P-Trace": "ptrace", "1-step QL": "qlearning",

@@ -231,6 +231,15 @@ def test_bench_lists_and_runs_scripts(tmp_path, capsys):
     assert (status, out.strip()) == (3, "main got ['--runs', '2']")
     status, out, _ = _run(capsys, "bench", "--dir", str(folder), "plain", "-x")
     assert (status, out.strip()) == (0, "argv ['-x']")
+    package = folder / "experiment"
+    package.mkdir()
+    (package / "__init__.py").write_text('"""An experiment package."""\n')
+    (package / "__main__.py").write_text('import sys\nprint("package argv", sys.argv[1:])\n')
+    status, out, _ = _run(capsys, "bench", "--dir", str(folder))
+    assert [line.split()[0] for line in out.splitlines()] == ["experiment", "plain", "with_main"]
+    assert "An experiment package." in out
+    status, out, _ = _run(capsys, "bench", "--dir", str(folder), "experiment", "--runs", "2")
+    assert (status, out.strip()) == (0, "package argv ['--runs', '2']")
 
 
 def test_emulator_passes_every_argument_to_its_command_line(capsys):

@@ -8,9 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from benchmarks.cartpole_analysis import censored_median, ratio
-from benchmarks.exploration_rule import choose_temperatures
-from benchmarks.nonmarkov_reference import (
+from benchmarks.cartpole.analysis import censored_median, ratio
+from benchmarks.cartpole.exploration_rule import choose_temperatures
+from benchmarks.common.stats import mean_ci, order_statistic_rank, proportion_ci, t_quantile
+from benchmarks.nonmarkov.reference import (
     best_memoryless_payoff,
     deterministic,
     memoryless_payoff,
@@ -19,7 +20,6 @@ from benchmarks.nonmarkov_reference import (
     reference_points,
     td_fixed_point,
 )
-from benchmarks.common.stats import mean_ci, order_statistic_rank, proportion_ci, t_quantile
 
 
 @pytest.mark.parametrize("df, expected", [(1, 12.706205), (4, 2.776445), (9, 2.262157), (19, 2.093024), (100, 1.983972)])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from benchmarks.cartpole_claims import (
+from benchmarks.cartpole.claims import (
     AGREES,
     NOT_REPRODUCED,
     PARTLY,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from benchmarks import cartpole
+from benchmarks.cartpole import protocol as cartpole
 from sb3_traces.runner import run_cartpole
 
 CONTINUATION = {"bound_factor": 100, "max_steps": 1_000}
@@ -51,7 +51,7 @@ def test_a_continuation_is_the_same_run_with_a_larger_step_cap():
 def test_the_report_counts_the_continued_runs_first_legs_as_work_done(tmp_path):
     import json
 
-    from benchmarks.cartpole_report import superseded
+    from benchmarks.cartpole.report import superseded
     from sb3_traces.sweep import run_id
 
     def written(run, elapsed_s):  # as the sweep writes a record: with its run's id

@@ -8,8 +8,8 @@ import gymnasium as gym
 import pytest
 
 import sb3_traces  # noqa: F401
-from benchmarks.cartpole_deep import DEEP_DOMAIN, deep_robustness, run_deep_cartpole
-from benchmarks.deep_baselines import make_deep_model
+from benchmarks.cartpole.deep import DEEP_DOMAIN, deep_robustness, run_deep_cartpole
+from benchmarks.common.deep_baselines import make_deep_model
 
 NOISY = {"noise_model": "proportional", "noise_level": 0.04, "reward_mode": "survival"}
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from benchmarks.default_exploration import (
+from benchmarks.defaults.exploration import (
     LEARNING_RATES,
     TASKS,
     chosen_learning_rates,

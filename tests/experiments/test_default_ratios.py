@@ -1,5 +1,5 @@
 """The defaults are what the committed default-exploration runs choose by the documented rules
-(``benchmarks/default_exploration.py``): every Q-table learner's own ``default_relative_temperature``
+(``benchmarks/defaults/exploration.py``): every Q-table learner's own ``default_relative_temperature``
 and ``default_learning_rate``, and the level the hexapod envs declare."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from benchmarks.default_exploration import LEARNERS, chosen_learning_rates, chosen_ratios, declared_level
+from benchmarks.defaults.exploration import LEARNERS, chosen_learning_rates, chosen_ratios, declared_level
 from sb3_traces.envs.hexapod.env import HexapodEnv
 from sb3_traces.registry import ALGOS
 

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 import sb3_traces  # noqa: F401
-from benchmarks import hexapod_best_box
-from benchmarks.hexapod_analysis import RunMeasures, comparable_verdict, judge_cell
-from benchmarks.hexapod_criteria import comparable_step, first_greedy_step, first_held_step, steps_summary
-from benchmarks.hexapod_gait_values import box_model, policy_q_values
-from benchmarks.hexapod_markov import (
+from benchmarks.hexapod import best_box as hexapod_best_box
+from benchmarks.hexapod.analysis import RunMeasures, comparable_verdict, judge_cell
+from benchmarks.hexapod.criteria import comparable_step, first_greedy_step, first_held_step, steps_summary
+from benchmarks.hexapod.gait_values import box_model, policy_q_values
+from benchmarks.hexapod.markov import (
     conditional_mutual_information,
     discounted_returns,
     explained_variance_share,
@@ -26,7 +26,7 @@ from benchmarks.hexapod_markov import (
     position_in_box,
     shuffle_within,
 )
-from benchmarks.hexapod_rollouts import (
+from benchmarks.hexapod.rollouts import (
     GAIT_TABLE,
     Trajectory,
     make_env,
@@ -34,7 +34,7 @@ from benchmarks.hexapod_rollouts import (
     policy_from_string,
     policy_string,
 )
-from benchmarks.hexapod_rule import per_learner_rule, q_init_for, shared_rule
+from benchmarks.hexapod.rule import per_learner_rule, q_init_for, shared_rule
 from sb3_traces.envs.hexapod.constants import N_BOXES
 from sb3_traces.envs.hexapod.encoding import decode_box
 from sb3_traces.envs.hexapod_gait import gait_action
@@ -208,8 +208,9 @@ def test_protocols():
 
 
 def test_greedy_checkpoints_do_not_change_training():
-    from benchmarks.hexapod import learner_settings, run_learner
-    from benchmarks.hexapod_rollouts import ForwardMickeys
+    from benchmarks.hexapod.protocol import learner_settings
+    from benchmarks.hexapod.run import run_learner
+    from benchmarks.hexapod.rollouts import ForwardMickeys
     from sb3_traces import CTrace
 
     settings = learner_settings(1.0, 30.0, 0.9, 1_200, (600, 1_200))

@@ -12,12 +12,18 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from benchmarks import cartpole, hexapod, nonmarkov
-from benchmarks.cartpole_analysis import censored_median
-from benchmarks.cartpole_claims import display
+from benchmarks.cartpole import protocol as cartpole
+from benchmarks.cartpole import run as cartpole_run
+from benchmarks.cartpole.analysis import censored_median
+from benchmarks.cartpole.claims import display
 from benchmarks.common.experiment_cli import SweepOptions
-from benchmarks.nonmarkov_reference import deterministic, memoryless_payoff
 from benchmarks.common.stats import format_ci
+from benchmarks.hexapod import protocol as hexapod
+from benchmarks.hexapod import run as hexapod_run
+from benchmarks.hexapod.rollouts import WINDOW
+from benchmarks.nonmarkov import protocol as nonmarkov
+from benchmarks.nonmarkov import run as nonmarkov_run
+from benchmarks.nonmarkov.reference import deterministic, memoryless_payoff
 from sb3_traces.registry import ALGOS
 from sb3_traces.runner import cartpole_robustness, run_cartpole, run_nonmarkov
 
@@ -45,7 +51,7 @@ def _first_greedy(table: np.ndarray) -> str:
 
 
 def test_nonmarkov_quick(tmp_path):
-    records = nonmarkov.run("quick", tmp_path, SERIAL)
+    records = nonmarkov_run.run("quick", tmp_path, SERIAL)
     keys, _ = nonmarkov.make_keys("quick")
     assert len(records) == len(keys) == len(_lines(tmp_path / "results.jsonl"))
     report = (tmp_path / "report.md").read_text()
@@ -74,7 +80,7 @@ def test_nonmarkov_quick(tmp_path):
         assert _table_row(report, str(seed)) == [str(seed), *[f"{payoffs[(n, seed)]:.3f}" for n in names]]
     ci_row = _table_row(report, "**mean ± 95 % CI**")
     assert ci_row[1:] == [format_ci([payoffs[(n, s)] for s in seeds]) for n in names]
-    assert nonmarkov.run("quick", tmp_path, SERIAL) == records  # resumed: nothing rerun
+    assert nonmarkov_run.run("quick", tmp_path, SERIAL) == records  # resumed: nothing rerun
 
 
 class ForwardCounts(gym.Wrapper):
@@ -89,7 +95,7 @@ class ForwardCounts(gym.Wrapper):
 
 
 def _windows(counts, steps):
-    return np.asarray(counts[:steps], dtype=float).reshape(-1, hexapod.WINDOW).sum(axis=1).tolist()
+    return np.asarray(counts[:steps], dtype=float).reshape(-1, WINDOW).sum(axis=1).tolist()
 
 
 def _chosen_temperatures(tuning, score, lower_is_better=False):
@@ -103,7 +109,7 @@ def _chosen_temperatures(tuning, score, lower_is_better=False):
 
 
 def test_hexapod_quick(tmp_path):
-    records = hexapod.run("quick", tmp_path, SERIAL)
+    records = hexapod_run.run("quick", tmp_path, SERIAL)
     report = (tmp_path / "report.md").read_text()
     assert "The gait under exploration" in report and "## The paper's claims" in report
     assert "How non-Markov are the boxes?" in report and "SB3 deep baselines" in report
@@ -119,7 +125,7 @@ def test_hexapod_quick(tmp_path):
     assert sorted({round(r["key"]["settings"]["hyper"]["q_init"], 6) for r in learners}) == [0.0, 620.0]  # in every record
     assert {r["key"]["settings"]["protocol"] for r in learners} == {"continuing", "truncated"}
     for record in learners + gait + random + by_name["gait_boltzmann"]:
-        assert len(record["result"]["curve"]) == steps // hexapod.WINDOW
+        assert len(record["result"]["curve"]) == steps // WINDOW
     assert all(len(r["result"]["greedy"]) == len(r["key"]["settings"]["checkpoints"]) for r in learners)
     assert {"markov", "dqn", "ppo", "best_box"} <= set(by_name)
     for record in (by_name["ctrace"][0], by_name["qlearning"][0]):  # again, here, directly through learn()
@@ -130,11 +136,11 @@ def test_hexapod_quick(tmp_path):
         learner(env, seed=record["key"]["seed"], exploration="boltzmann", **settings["hyper"]).learn(steps)
         assert record["result"]["curve"] == _windows(env.counts, steps), record["key"]
         assert record["result"]["online_mean"] == np.mean(record["result"]["curve"])
-    assert hexapod.run("quick", tmp_path, SERIAL) == records  # resumed: nothing rerun
+    assert hexapod_run.run("quick", tmp_path, SERIAL) == records  # resumed: nothing rerun
 
 
 def test_cartpole_quick(tmp_path):
-    records = cartpole.run("quick", tmp_path, SERIAL)
+    records = cartpole_run.run("quick", tmp_path, SERIAL)
     report = (tmp_path / "report.md").read_text()
     assert "### literal, model 1" in report and "### literal, model 2" in report and "chosen T" in report
     for figure in ("learning_time", "robustness", "readings_learning_time", "readings_robustness"):
@@ -192,7 +198,7 @@ def test_cartpole_quick(tmp_path):
     check = next(line for line in report.splitlines() if line.startswith("Check: at 0 %"))
     same, compared = (int(w) for w in check.split("reading is the same task; ")[1].split(" variant")[0].split(" of "))
     assert compared > 0 and same == compared
-    assert cartpole.run("quick", tmp_path, SERIAL) == records  # resumed: nothing rerun
+    assert cartpole_run.run("quick", tmp_path, SERIAL) == records  # resumed: nothing rerun
 
 
 @pytest.mark.slow

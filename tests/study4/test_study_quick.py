@@ -3,7 +3,7 @@ rerun resumes from the results file instead of redoing runs."""
 
 from __future__ import annotations
 
-from benchmarks.step_size_study import FIGURES, main, run
+from benchmarks.study4.run import FIGURES, main, run
 from benchmarks.study4.grid import SCALES, study_grid
 
 

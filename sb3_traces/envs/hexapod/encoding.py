@@ -8,7 +8,7 @@ most significant first::
     box = ((((r_alpha_A * 4 + r_beta_A) * 4 + r_alpha_B) * 4 + r_beta_B) * 2 + trig_A) * 2 + trig_B
 
 Coarse on purpose: the paper calls its domain noisy and non-Markov through this representation.
-In this simulator the boxes turn out nearly Markov (``benchmarks/hexapod_markov.py`` measures
+In this simulator the boxes turn out nearly Markov (``benchmarks/hexapod/markov.py`` measures
 it): the servos move about one alpha range per step, so the box sequence all but fixes where the
 joints are.
 

@@ -25,7 +25,7 @@ side, so its push drifts the body sideways (``drift`` = 0.15 mm per mm pushed, p
 and the mouse's count noise). The drift changes sign with the tripod and cancels over a cycle, but
 the reward charges ``|lateral|`` every step, so the gait pays it every step; a policy that walks
 as fast with less single-tripod support would earn more (none over the boxes does:
-``benchmarks/hexapod_best_box.py``).
+``benchmarks/hexapod/best_box.py``).
 
 **Loaded servos** (a labelled refinement, off by default): ``params=constants.LOADED_SERVOS``
 slows an alpha servo pushing the body and makes a servo that starts from rest or reverses lose

@@ -45,6 +45,7 @@ import numpy as np
 from gymnasium import spaces
 
 from sb3_traces.envs.study.grid import check_bins, grid_index_2d
+from sb3_traces.envs.study.render import puddle_world_background, puddle_world_frame
 
 STEP = 0.05
 NOISE_SD = 0.01
@@ -179,10 +180,8 @@ class PuddleWorldEnv(gym.Env):
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":
             return None
-        from sb3_traces.envs.study.render import puddle_world_background, puddle_world_frame
-
         if self._background is None:
-            self._background = puddle_world_background()
+            self._background = puddle_world_background(puddle_penalty, is_goal)
         return puddle_world_frame(self._background, self.state[0], self.state[1])
 
 

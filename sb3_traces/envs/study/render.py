@@ -3,16 +3,16 @@
 SB3 makes an env from its id with ``render_mode="rgb_array"``, so every study env supports that
 mode. Frames are plain numpy drawings (no display, no extra dependency)::
 
-    puddle_world_background(size) -> uint8 (size, size, 3)   # penalty shading + goal, drawn once
+    puddle_world_background(penalty, is_goal, size) -> uint8 (size, size, 3)   # shading + goal, drawn once
     puddle_world_frame(background, x, y) -> uint8 frame       # adds the agent
     random_walk_frame(state, n_states, cell) -> uint8 (cell, (n_states + 2) cell, 3)
 """
 
 from __future__ import annotations
 
-import numpy as np
+from collections.abc import Callable
 
-from sb3_traces.envs.study.puddle_world import is_goal, puddle_penalty
+import numpy as np
 
 WHITE = np.array([255, 255, 255], dtype=np.uint8)
 AGENT = np.array([220, 30, 30], dtype=np.uint8)
@@ -23,8 +23,10 @@ PUDDLE = np.array([30, 60, 200], dtype=np.uint8)
 PUDDLE_SHADE_AT = 80.0  # penalty at which the shading is darkest (on both axes at once)
 
 
-def puddle_world_background(size: int = 200) -> np.ndarray:
-    """The unit square (y up) with puddles shaded blue by their penalty and the goal region green."""
+def puddle_world_background(puddle_penalty: Callable[[float, float], float], is_goal: Callable[[float, float], bool],
+                            size: int = 200) -> np.ndarray:
+    """The unit square (y up) with puddles shaded blue by ``puddle_penalty(x, y)`` and the region where
+    ``is_goal(x, y)`` green (the env passes its own two functions)."""
     centres = (np.arange(size) + 0.5) / size
     frame = np.empty((size, size, 3), dtype=np.uint8)
     for row in range(size):

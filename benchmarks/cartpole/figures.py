@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.cartpole_claims import Condition, display
+from benchmarks.cartpole.claims import Condition, display
 from benchmarks.common.stats import mean_ci
 
 MARKERS = {"boxes_sl": "s", "boxes": "D", "ahc": "^", "qlearning": "o", "ptrace": "v", "qtrace": "P", "ctrace": "X"}

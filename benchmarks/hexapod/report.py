@@ -7,7 +7,9 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.hexapod_analysis import (
+from benchmarks.common.markdown import markdown_table
+from benchmarks.common.stats import format_ci
+from benchmarks.hexapod.analysis import (
     ABOUT_5000,
     LEARNERS,
     MUCH,
@@ -19,12 +21,11 @@ from benchmarks.hexapod_analysis import (
     run_groups,
     split_records,
 )
-from benchmarks.hexapod_criteria import COMPARABLE_SHARE, HOLD_STEPS, steps_summary
-from benchmarks.hexapod_figures import LEARNER_LABELS, figure_five, sensitivity_maps
-from benchmarks.hexapod_rollouts import GAIT_TABLE, roll_out, table_policy
-from benchmarks.hexapod_rule import REWARD_UNIT, Setting, q_init_for, setting_label
-from benchmarks.common.markdown import markdown_table
-from benchmarks.common.stats import format_ci
+from benchmarks.hexapod.criteria import COMPARABLE_SHARE, HOLD_STEPS, steps_summary
+from benchmarks.hexapod.figures import LEARNER_LABELS, figure_five, sensitivity_maps
+from benchmarks.hexapod.protocol import OLD_SETTINGS, SCALES, SIMULATOR_VARIANTS, choose_rules
+from benchmarks.hexapod.rollouts import GAIT_TABLE, roll_out, table_policy
+from benchmarks.hexapod.rule import REWARD_UNIT, Setting, q_init_for, setting_label
 from sb3_traces.sweep.grid import canonical_json
 
 STYLES = {
@@ -79,8 +80,6 @@ RESULT_HEADER = ["learner, setting, protocol", "on-line, first 10,000", "on-line
 
 def named_settings(rules) -> list[tuple[str, dict[str, Setting]]]:
     """``(title, {learner: setting})`` of the per-learner rule, the shared rule and the old settings."""
-    from benchmarks.hexapod import OLD_SETTINGS
-
     return [("rule", rules["per_learner"]), ("shared", {n: rules["shared"] for n in LEARNERS}),
             ("old (q_init 0)", OLD_SETTINGS)]
 
@@ -165,8 +164,6 @@ COUNT_HEADER = ["axis value", "C-Trace faster (agrees / reversed / cells)", "abo
 
 def variant_sensitivity_lines(groups, by_variant) -> list[str]:
     """The sensitivity tables of each simulator variant's smaller grid."""
-    from benchmarks.hexapod import SIMULATOR_VARIANTS
-
     lines = []
     for name, env in SIMULATOR_VARIANTS.items():
         if name not in groups or not grid_settings_run(groups[name]):
@@ -245,8 +242,6 @@ def deep_rows(deep_records) -> list[list[str]]:
 def figure_panels(stages, references, rules) -> list[dict]:
     grid = cells(stages["grid"])
     panels = []
-    from benchmarks.hexapod import OLD_SETTINGS
-
     for title, chosen in (("each learner at its rule setting", rules["per_learner"]),
                           ("both at the shared setting", {n: rules["shared"] for n in LEARNERS}),
                           ("the old settings (q_init 0, each its own T)", OLD_SETTINGS)):
@@ -274,8 +269,6 @@ def figure_panels(stages, references, rules) -> list[dict]:
 
 def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dict[str, Any], scale: str,
                  out: Path) -> str:
-    from benchmarks.hexapod import SCALES, SIMULATOR_VARIANTS
-
     config = SCALES[scale]
     stages = split_records(records)
     by_variant = references_by_variant(stages["reference"])
@@ -443,8 +436,6 @@ def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dic
 
 
 def _variant_name(env: dict[str, Any]) -> str:
-    from benchmarks.hexapod import SIMULATOR_VARIANTS
-
     return next(name for name, options in SIMULATOR_VARIANTS.items() if options == env)
 
 
@@ -460,8 +451,6 @@ def _other(name: str) -> str:
 
 def summary(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
     """``REPORT.md``'s hexapod section and its rows of the claims table (``reproduce.py``)."""
-    from benchmarks.hexapod import SIMULATOR_VARIANTS, choose_rules
-
     stages = split_records(records)
     rules = choose_rules(stages["tuning"])
     by_variant = references_by_variant(stages["reference"])

@@ -27,7 +27,7 @@ The protocol, and which of its choices are ours:
   T = 0.01 and 0.02. BOXES acts greedily on its statistics and AHC samples its actor: they ignore
   T (given as 1.0, since the runner takes a number).
 
-SB3's DQN, PPO and A2C (``benchmarks/cartpole_deep.py``) were run earlier under another protocol
+SB3's DQN, PPO and A2C (``benchmarks/cartpole/deep.py``) were run earlier under another protocol
 (zero start, caps 5,000 trials / 500,000 steps, the literal reading) and are kept, labelled with it,
 in ``deep_results.jsonl`` (hours to redo at SB3's speed).
 
@@ -41,17 +41,15 @@ sweep resumes::
 
 from __future__ import annotations
 
-import sys
-import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from benchmarks.cartpole_deep import DEEP_DOMAIN, run_deep_cartpole
-from benchmarks.common.experiment_cli import SweepOptions, experiment_main
-from benchmarks.exploration_rule import choose_temperatures
+from benchmarks.cartpole.analysis import censored_median
+from benchmarks.cartpole.deep import DEEP_DOMAIN
+from benchmarks.cartpole.exploration_rule import choose_temperatures
 from sb3_traces.sweep import make_grid
+from sb3_traces.sweep.grid import run_id
 
 DOMAIN = "NoisyCartPoleBoxes-v0"
 NOISE_MODELS = ("proportional", "normalised")
@@ -162,36 +160,6 @@ def settings(reading: str, model: str, level: float, start_state: str, caps: dic
     return {"reading": reading, "env": env, **caps, "hyper": hyperparameters}
 
 
-def run_tabular(key: dict[str, Any]) -> dict[str, Any]:
-    """One compiled learning run to the criterion (or a cap), then the frozen robustness test; the
-    result includes the run's CPU seconds (``cpu_s``: the machine is shared, so wall time overstates)."""
-    from sb3_traces.runner import cartpole_robustness, run_cartpole
-
-    start = time.process_time()
-    s = key["settings"]
-    env = dict(s["env"])
-    start_state = env.pop("start_state")
-    run = run_cartpole(
-        key["algorithm"], key["seed"], **env, start_state=start_state, criterion=CRITERION,
-        max_trials=s["max_trials"], max_total_steps=s["max_steps"], **s["hyper"],
-    )
-    robustness = 0
-    if not run.censored:
-        robustness = cartpole_robustness(
-            run, key["algorithm"], ROBUSTNESS_SEED + key["seed"], **env, restarts=RESTARTS, criterion=CRITERION,
-        )
-    return {"trials_to_criterion": run.trials_to_criterion, "censored": run.censored, "stopped_by": run.stopped_by,
-            "trials": run.trials, "steps": run.steps, "robustness": robustness,
-            "cpu_s": round(time.process_time() - start, 3)}
-
-
-def run_cartpole_key(key: dict[str, Any]) -> dict[str, Any]:
-    """The sweep's run function: tabular keys to the compiled runner, deep ones to SB3."""
-    if key["domain"] == DEEP_DOMAIN:
-        return run_deep_cartpole(key, CRITERION, RESTARTS)
-    return run_tabular(key)
-
-
 def _grid(names, seeds, cells_of) -> list[dict[str, Any]]:
     """Keys of ``names`` x ``cells_of(name)`` x ``seeds``, seed-major: a sweep stopped early still
     covers every cell with its first seeds."""
@@ -255,8 +223,6 @@ def deep_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
 def fastest_median(primary: list[dict[str, Any]]) -> tuple[float, str] | None:
     """``(median, learner)``: the lowest median trials to criterion at zero noise over the (learner,
     model) cells of the primary grid whose median is known (not a censored bound); None if there is none."""
-    from benchmarks.cartpole_analysis import censored_median
-
     cells: dict[tuple[str, str], list[dict[str, Any]]] = {}
     for record in primary:
         env = record["key"]["settings"]["env"]
@@ -280,8 +246,6 @@ def continuation_keys(records: list[dict[str, Any]], fastest: float, continuatio
 
 def without_step_cap(record: dict[str, Any]) -> str:
     """The run's id whatever its step cap: a continuation and its first leg share it."""
-    from sb3_traces.sweep.grid import run_id
-
     key = record["key"]
     return run_id({**key, "settings": {**key["settings"], "max_steps": None}})
 
@@ -318,38 +282,3 @@ def tuning_score(record: dict[str, Any]) -> float:
 def choose(tuning: list[dict[str, Any]]) -> tuple[dict[str, float], dict[str, dict[float, float]]]:
     """The exploration rule on the tuning runs: per learner the T of lowest median score."""
     return choose_temperatures(tuning, tuning_score, higher_is_better=False, statistic=np.median)
-
-
-def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
-    """Every run of the experiment at ``scale`` (tuning, primary grid, variants, SB3 baselines), then
-    the report; returns every record (the tuning runs included)."""
-    from benchmarks.cartpole_report import write_report
-
-    out.mkdir(parents=True, exist_ok=True)
-    config = SCALES[scale]
-    tuning = options.run(run_cartpole_key, tuning_keys(config), out / "tuning.jsonl", "cart-pole tuning runs")
-    chosen, _ = choose(tuning)
-    primary_grid = primary_keys(config, chosen)
-    variant_grid = variant_keys(config, chosen)
-    # in rounds of seeds (config["rounds"]: the primary grid up to p seeds, then the variants up to v),
-    # so that a sweep stopped early has every cell with its first seeds
-    for primary_seeds, variant_seeds in config["rounds"]:
-        for grid, seeds, path, what in ((primary_grid, primary_seeds, "results.jsonl", "runs"),
-                                        (variant_grid, variant_seeds, "variants.jsonl", "variants")):
-            options.run(run_cartpole_key, [k for k in grid if k["seed"] < seeds], out / path,
-                        f"cart-pole {what}, seeds 0-{seeds - 1}")
-    primary = options.run(run_cartpole_key, primary_grid, out / "results.jsonl", "cart-pole runs")
-    variants = options.run(run_cartpole_key, variant_grid, out / "variants.jsonl", "cart-pole variants")
-    primary, variants = with_continuations(config, primary, variants, lambda name, keys: options.run(
-        run_cartpole_key, keys, out / name, f"cart-pole {name.split('.')[0]} continued"))
-    deep = options.run(run_cartpole_key, deep_keys(config), out / "deep_results.jsonl", "cart-pole SB3 baselines")
-    write_report(scale, out, tuning, primary, variants, deep)
-    return [*tuning, *primary, *variants, *deep]
-
-
-def main(argv: list[str] | None = None) -> None:
-    experiment_main("cartpole", run, argv)
-
-
-if __name__ == "__main__":
-    main(sys.argv[1:])

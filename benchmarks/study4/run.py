@@ -6,21 +6,20 @@ pole-and-cart and the 21-state random walk, mean and CIs over seeds, figures and
 
 Usage::
 
-    python -m benchmarks.step_size_study --scale quick     # under a minute; results/scratch/quick/study4
-    python -m benchmarks.step_size_study --scale paper     # the committed benchmarks/results/study4
+    python -m benchmarks.study4 --scale quick     # under a minute; results/scratch/quick/study4
+    python -m benchmarks.study4 --scale paper     # the committed benchmarks/results/study4
 
-    from benchmarks.step_size_study import run
+    from benchmarks.study4.run import run
     report_path = run("quick", Path("/tmp/study4"))
 
 The grid runs on ``sb3_traces.sweep``; finished runs are kept in ``<out>/results_<scale>.jsonl``,
 so a rerun (or a killed run, restarted) only does the missing runs and rewrites the report.
-See ``benchmarks/study4/`` for the pieces.
+The pieces are the modules beside this one.
 """
 
 from __future__ import annotations
 
 import os
-import sys
 from pathlib import Path
 
 from benchmarks.common.experiment_cli import parse_arguments
@@ -35,7 +34,7 @@ FIGURES = ("step_size_sensitivity.png", "learning_curves.png")
 
 
 #: paths under the repository are shown relative to it in the report
-REPO_ROOT = Path(__file__).resolve().parents[1]
+REPO_ROOT = Path(__file__).resolve().parents[2]
 
 
 def run(scale: str, out_dir: Path, max_workers: int = 2, progress_bar: bool = False, backend: str = "local",
@@ -68,21 +67,18 @@ def run(scale: str, out_dir: Path, max_workers: int = 2, progress_bar: bool = Fa
     step_size_figure(summaries, out_dir / FIGURES[0], title)
     learning_curve_figure(summaries, out_dir / FIGURES[1], title)
     shown = Path(os.path.relpath(Path(out_dir).resolve(), REPO_ROOT)) if Path(out_dir).resolve().is_relative_to(REPO_ROOT) else out_dir
-    command = f"python -m benchmarks.step_size_study --scale {scale} --out {shown.as_posix()}"
+    command = f"python -m benchmarks.study4 --scale {scale} --out {shown.as_posix()}"
     steps = sum(r["result"]["steps"] for r in records)
     return write_report(summaries, study_scale, out_dir, FIGURES, command, len(records), steps)
 
 
 def main(argv: list[str] | None = None) -> int:
     """Command line: ``--scale quick|paper`` and the sweep options every benchmark takes
-    (``benchmarks/experiment_cli.py``); results in ``results/study4`` (paper) or
+    (``benchmarks/common/experiment_cli.py``); results in ``results/study4`` (paper) or
     ``results/scratch/quick/study4``."""
-    scale, out, options = parse_arguments("step_size_study", argv, description=__doc__, folder="study4",
+    scale, out, options = parse_arguments("study4", argv, description=__doc__, folder="study4",
                                           aliases={"full": "paper"})
     print(run(scale, out, max_workers=options.workers, progress_bar=options.progress_bar, backend=options.backend,
               ray_address=options.ray_address, report_only=options.report_only))
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -29,8 +29,8 @@ for the start's sensitivity: ``results_five_seed_sweep.jsonl`` (the current star
 ``results_first_start_rule.jsonl`` (the hexapod runs under the first optimistic start,
 ``FIRST_RULE``, made by the version that had it)::
 
-    python -m benchmarks.default_exploration --scale quick
-    python -m benchmarks.default_exploration --scale paper
+    python -m benchmarks.defaults.exploration --scale quick
+    python -m benchmarks.defaults.exploration --scale paper
 """
 
 from __future__ import annotations
@@ -42,9 +42,9 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.defaults import score as greedy_score
 from benchmarks.common.experiment_cli import SweepOptions, experiment_main
 from benchmarks.common.markdown import markdown_table
+from benchmarks.defaults.reach import score as greedy_score
 from sb3_traces.sweep import ResultsFile, make_grid, run_id
 
 TASKS = {
@@ -444,7 +444,7 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path,
         *([f"Every hexapod cell under the first rule, {EARLIER_PROTOCOL}:", "",
            markdown_table(["learner", "task", "gamma", *[f"ratio {r:g}" for r in first_ratios]],
                           success_rows(first_rule, first_ratios)), ""] if first_rule else []),
-        f"Command: `python -m benchmarks.default_exploration --scale {scale}`; raw results: `results.jsonl`.",
+        f"Command: `python -m benchmarks.defaults.exploration --scale {scale}`; raw results: `results.jsonl`.",
         "",
     ]
     text = "\n".join(lines)
@@ -461,7 +461,7 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    experiment_main("default_exploration", run, argv)
+    experiment_main("defaults.exploration", run, argv, folder="default_exploration")
 
 
 if __name__ == "__main__":

@@ -22,7 +22,6 @@ Writes ``results.jsonl``, ``report.md`` (its table is the README's)::
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -31,8 +30,8 @@ import numpy as np
 
 from benchmarks.common.experiment_cli import SweepOptions, experiment_main
 from benchmarks.common.markdown import markdown_table
-from benchmarks.nonmarkov_reference import deterministic, memoryless_payoff
 from benchmarks.common.stats import proportion_ci
+from benchmarks.nonmarkov.reference import deterministic, memoryless_payoff
 from sb3_traces.sweep import make_grid
 
 Q_TABLE_LEARNERS = ("ctrace", "ptrace", "qtrace", "qlearning", "sarsa_lambda", "q_lambda")
@@ -231,6 +230,3 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
 def main(argv: list[str] | None = None) -> None:
     experiment_main("defaults", run, argv)
 
-
-if __name__ == "__main__":
-    main(sys.argv[1:])

@@ -26,8 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.cartpole import BOLTZMANN_LEARNERS, OWN_EXPLORATION
-from benchmarks.cartpole_analysis import CensoredMedian, Ratio, censored_median, quartile_ratio, ratio
+from benchmarks.cartpole.analysis import CensoredMedian, Ratio, censored_median, quartile_ratio, ratio
+from benchmarks.cartpole.protocol import BOLTZMANN_LEARNERS, OWN_EXPLORATION
 from benchmarks.common.stats import mean_ci
 
 AGREES, PARTLY, NOT_REPRODUCED = "agrees", "partly", "not reproduced"

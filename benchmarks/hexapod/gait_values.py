@@ -19,7 +19,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from benchmarks.hexapod_rollouts import GAIT_TABLE, Trajectory, epsilon_policy, random_policy, roll_out
+from benchmarks.hexapod.rollouts import GAIT_TABLE, Trajectory, epsilon_policy, random_policy, roll_out
 from sb3_traces.envs.hexapod.constants import N_ACTIONS, N_BOXES
 
 #: share of the gait's actions replaced by random ones in the model data

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.hexapod_rollouts import WINDOW
 from benchmarks.common.stats import mean_ci
+from benchmarks.hexapod.rollouts import WINDOW
 
 #: fewer runs than this: the mean only, no band
 MIN_RUNS_FOR_BAND = 3

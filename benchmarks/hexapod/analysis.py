@@ -23,10 +23,10 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.deep_baselines import DEEP_ALGOS
-from benchmarks.hexapod_criteria import COMPARABLE_SHARE, comparable_step, first_greedy_step, first_held_step
-from benchmarks.hexapod_rule import Setting, setting_of
+from benchmarks.common.deep_baselines import DEEP_ALGOS
 from benchmarks.common.stats import difference_ci, verdict
+from benchmarks.hexapod.criteria import COMPARABLE_SHARE, comparable_step, first_greedy_step, first_held_step
+from benchmarks.hexapod.rule import Setting, setting_of
 from sb3_traces.sweep.grid import canonical_json
 
 LEARNERS = ("ctrace", "qlearning")

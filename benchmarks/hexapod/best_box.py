@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.hexapod_rollouts import per_window, policy_from_string, policy_string, roll_out, table_policy
+from benchmarks.hexapod.rollouts import per_window, policy_from_string, policy_string, roll_out, table_policy
 from sb3_traces.envs.hexapod.constants import N_ACTIONS
 
 #: relative gain a change must bring to be kept

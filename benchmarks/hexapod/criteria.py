@@ -20,7 +20,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from benchmarks.hexapod_rollouts import WINDOW
+from benchmarks.hexapod.rollouts import WINDOW
 
 COMPARABLE_SHARE = 0.9
 HOLD_STEPS = 1_000

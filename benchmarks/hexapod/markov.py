@@ -23,6 +23,11 @@ from typing import Any, Callable
 
 import numpy as np
 
+from benchmarks.hexapod.gait_values import gait_values
+from benchmarks.hexapod.protocol import MODEL_SEED, SIMULATOR_VARIANTS
+from benchmarks.hexapod.rollouts import boltzmann_policy, random_policy, roll_out
+from sb3_traces.sweep import make_grid
+
 
 def _joint_codes(*columns: np.ndarray) -> np.ndarray:
     """One integer per row for the tuple of integer ``columns`` (each compressed to 0..k-1, then mixed radix)."""
@@ -196,10 +201,6 @@ def markov_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str,
     """Behaviours measured: random actions, and the gait under the exploration of each learner's
     rule setting (the behaviour a learner that has found the gait shows); the paper's non-Markov
     problem as the calibration."""
-    from sb3_traces.sweep import make_grid
-
-    from benchmarks.hexapod import SIMULATOR_VARIANTS
-
     behaviours = [{"behaviour": "random", "gamma": 0.9}]
     for temperature, gamma in dict.fromkeys((t, g) for _, t, g in rules["per_learner"].values()):
         behaviours.append({"behaviour": "gait_boltzmann", "temperature": temperature, "gamma": gamma})
@@ -213,10 +214,6 @@ def markov_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str,
 def run_markov(key: dict[str, Any]) -> dict[str, Any]:
     """One measurement of :func:`markov_keys`."""
     import sb3_traces  # noqa: F401  (registers the envs in a fresh worker)
-    from benchmarks.hexapod import MODEL_SEED
-    from benchmarks.hexapod_gait_values import gait_values
-    from benchmarks.hexapod_rollouts import boltzmann_policy, random_policy, roll_out
-
     settings, seed = key["settings"], key["seed"]
     if key["domain"] == "NonMarkov-v0":
         return {"nonmarkov_problem": nonmarkov_problem_dependence(settings["trials"], seed)}

@@ -1,23 +1,18 @@
-"""The cart-pole experiment's report (``report.md``) and figures, from its results files.
-
-``python -m benchmarks.cartpole_report --scale paper`` rewrites them, and the cart-pole parts of
-``REPORT.md``, from the runs on file without running anything (for a sweep stopped early)."""
+"""The cart-pole experiment's report (``report.md``) and figures, from its results files
+(``python -m benchmarks.cartpole --scale paper --report-only`` rewrites them without running anything)."""
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
-import sys
 from collections import Counter
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from benchmarks import cartpole
-from benchmarks.cartpole_analysis import censored_median
-from benchmarks.cartpole_claims import (
+from benchmarks.cartpole import protocol
+from benchmarks.cartpole.analysis import censored_median
+from benchmarks.cartpole.claims import (
     AGREES,
     Claim,
     Condition,
@@ -27,8 +22,8 @@ from benchmarks.cartpole_claims import (
     models_similar,
     temperature_claims,
 )
-from benchmarks.cartpole_figures import write_figure
-from benchmarks.exploration_rule import choice_stability
+from benchmarks.cartpole.exploration_rule import choice_stability
+from benchmarks.cartpole.figures import write_figure
 from benchmarks.common.markdown import markdown_table
 from benchmarks.common.stats import format_ci
 from sb3_traces.sweep import ResultsFile
@@ -45,7 +40,7 @@ CENSORED = (
 
 
 def chosen_temperatures(tuning: list[dict[str, Any]]) -> dict[str, float]:
-    return cartpole.choose(tuning)[0]
+    return protocol.choose(tuning)[0]
 
 
 def seeds_of(records) -> list[int]:
@@ -53,19 +48,19 @@ def seeds_of(records) -> list[int]:
 
 
 def split(records: list[dict[str, Any]]) -> tuple[list, list, list, list]:
-    """``(tuning, primary, variants, deep)`` from the records ``cartpole.run`` returns: tuning runs by
+    """``(tuning, primary, variants, deep)`` from the records ``benchmarks.cartpole.run.run`` returns: tuning runs by
     their seeds, the primary grid = the literal reading from random starts with the rule's T."""
-    deep = [r for r in records if r["key"]["domain"] == cartpole.DEEP_DOMAIN]
-    tabular = [r for r in records if r["key"]["domain"] == cartpole.DOMAIN]
-    tuning = [r for r in tabular if r["key"]["seed"] >= cartpole.TUNING_SEEDS_FROM]
+    deep = [r for r in records if r["key"]["domain"] == protocol.DEEP_DOMAIN]
+    tabular = [r for r in records if r["key"]["domain"] == protocol.DOMAIN]
+    tuning = [r for r in tabular if r["key"]["seed"] >= protocol.TUNING_SEEDS_FROM]
     chosen = chosen_temperatures(tuning)
 
     def is_primary(record) -> bool:
         s, name = record["key"]["settings"], record["key"]["algorithm"]
         return (s["reading"] == "literal" and s["env"]["start_state"] == "random"
-                and (name in cartpole.OWN_EXPLORATION or s["hyper"]["temperature"] == chosen[name]))
+                and (name in protocol.OWN_EXPLORATION or s["hyper"]["temperature"] == chosen[name]))
 
-    reported = [r for r in tabular if r["key"]["seed"] < cartpole.TUNING_SEEDS_FROM]
+    reported = [r for r in tabular if r["key"]["seed"] < protocol.TUNING_SEEDS_FROM]
     return tuning, [r for r in reported if is_primary(r)], [r for r in reported if not is_primary(r)], deep
 
 
@@ -75,7 +70,7 @@ def all_conditions(primary, variants, chosen) -> dict[tuple[str, str, str], Cond
 
 def primary_conditions(primary, chosen) -> list[Condition]:
     grouped = conditions(primary, chosen)
-    return [grouped[key] for key in sorted(grouped, key=lambda k: cartpole.NOISE_MODELS.index(k[2]))]
+    return [grouped[key] for key in sorted(grouped, key=lambda k: protocol.NOISE_MODELS.index(k[2]))]
 
 
 def runs_per_cell(*of: Condition) -> str:
@@ -100,28 +95,28 @@ def claims(primary, variants, chosen) -> list[Claim]:
     found: list[Claim] = []
     for condition in primary_conditions(primary, chosen):
         found += _with_runs(claims_of(condition), condition)
-    literal = [grouped.get(("literal", "random", m)) for m in cartpole.NOISE_MODELS]
+    literal = [grouped.get(("literal", "random", m)) for m in protocol.NOISE_MODELS]
     if all(literal):
         found += _with_runs([c for c in [models_similar(*literal)] if c is not None], *literal)
     for key, condition in sorted(variant_grouped.items()):
         if key[0] != "literal" or key[1] != "random":
             found += _with_runs(claims_of(condition), condition)
-    zero = [variant_grouped.get(("literal", "zero", m)) for m in cartpole.NOISE_MODELS]
+    zero = [variant_grouped.get(("literal", "zero", m)) for m in protocol.NOISE_MODELS]
     if all(zero):
         found += _with_runs([c for c in [models_similar(*zero)] if c is not None], *zero)
     # the temperature variants: claim (1) with the Boltzmann learners at 0.01 and at 0.02
     merged = conditions([*primary, *variants], chosen)
     for key in sorted(merged):
         if key[1] == "random":
-            for t in cartpole.CLAIM_TEMPERATURES:
+            for t in protocol.CLAIM_TEMPERATURES:
                 found += _with_runs(temperature_claims(merged[key], (t,)), merged[key].at(
-                    {n: t for n in cartpole.BOLTZMANN_LEARNERS}))
+                    {n: t for n in protocol.BOLTZMANN_LEARNERS}))
     return found
 
 
 def learner_names(records) -> list[str]:
     present = {r["key"]["algorithm"] for r in records}
-    return [n for n in cartpole.LEARNERS if n in present]
+    return [n for n in protocol.LEARNERS if n in present]
 
 
 def condition_tables(condition: Condition, names: list[str]) -> list[str]:
@@ -154,16 +149,16 @@ def condition_tables(condition: Condition, names: list[str]) -> list[str]:
 
 
 def tuning_section(tuning: list[dict[str, Any]]) -> list[str]:
-    chosen, medians = cartpole.choose(tuning)
-    stability = choice_stability(tuning, cartpole.tuning_score, higher_is_better=False, statistic=np.median)
+    chosen, medians = protocol.choose(tuning)
+    stability = choice_stability(tuning, protocol.tuning_score, higher_is_better=False, statistic=np.median)
     temperatures = sorted({t for by_t in medians.values() for t in by_t})
     rows = []
-    for name in cartpole.BOLTZMANN_LEARNERS:
+    for name in protocol.BOLTZMANN_LEARNERS:
         if name not in medians:
             continue
         cells = []
         for t in temperatures:
-            scores = [cartpole.tuning_score(r) for r in tuning if r["key"]["algorithm"] == name
+            scores = [protocol.tuning_score(r) for r in tuning if r["key"]["algorithm"] == name
                       and float(r["key"]["settings"]["hyper"]["temperature"]) == t]
             q1, q3 = np.quantile(scores, [0.25, 0.75])
             censored = sum(r["result"]["censored"] for r in tuning if r["key"]["algorithm"] == name
@@ -172,7 +167,7 @@ def tuning_section(tuning: list[dict[str, Any]]) -> list[str]:
         shares = ", ".join(f"{t:g}: {share:.0%}" for t, share in stability[name].items() if share > 0)
         rows.append([display(name), *cells, f"{chosen[name]:g}", shares])
     seeds = sorted({r["key"]["seed"] for r in tuning})
-    return ["## Exploration: one rule for every Boltzmann learner (`benchmarks/exploration_rule.py`)", "",
+    return ["## Exploration: one rule for every Boltzmann learner (`benchmarks/cartpole/exploration_rule.py`)", "",
             f"Zero noise, random starts, tuning seeds {seeds[0]}-{seeds[-1]} ({len(seeds)}, disjoint from the reported "
             "seeds 0-19); score = trials to criterion, a censored run at its trials so far; the rule takes the lowest "
             "median (ties: the larger T). Cells: median [quartiles] of the tuning seeds. Stability: the share of 1,000 "
@@ -204,8 +199,8 @@ def deep_section(deep: list[dict[str, Any]]) -> list[str]:
             rows.append(row)
     caps = deep[0]["key"]["settings"]
     return ["## SB3's deep baselines (an earlier protocol, kept and labelled)", "",
-            f"`{cartpole.DEEP_DOMAIN}` (the four continuous variables, +1 per step), SB3 defaults by the rule in "
-            f"`benchmarks/deep_baselines.py`, the same criterion and frozen robustness test, but **the protocol of an "
+            f"`{protocol.DEEP_DOMAIN}` (the four continuous variables, +1 per step), SB3 defaults by the rule in "
+            f"`benchmarks/common/deep_baselines.py`, the same criterion and frozen robustness test, but **the protocol of an "
             f"earlier run**: zero start states, the literal reading, caps {caps['max_trials']:,} trials or "
             f"{caps['max_steps']:,} steps. Hours to redo at SB3's speed, so not rerun: they are not comparable cell "
             f"for cell with the tabular runs above (other start states and caps). {len(deep)} runs "
@@ -246,25 +241,25 @@ def censoring_summary(primary, variants) -> str:
     text = (f"{len(censored):,} of {len(records):,} reported runs are censored: {caps.get('max_total_steps', 0):,} by "
             f"the step cap, {caps.get('max_trials', 0):,} by the trial cap. Their lower bounds run from "
             f"{bounds.min():,.0f} to {bounds.max():,.0f} trials (median {np.median(bounds):,.0f})")
-    found = cartpole.fastest_median(primary)
+    found = protocol.fastest_median(primary)
     if found:
         fastest, name = found
         text += (f": {bounds.min() / fastest:,.0f}-{bounds.max() / fastest:,.0f}x the fastest median at 0 % "
                  f"({display(name)}, {fastest:,.0f} trials). A step-capped run's bound is low where its trials were "
                  "long: it balanced for a while in every trial without reaching the criterion")
     text += "."
-    continued = [r for r in records if r["key"]["settings"]["max_steps"] > cartpole.CAPS["max_steps"]]
+    continued = [r for r in records if r["key"]["settings"]["max_steps"] > protocol.CAPS["max_steps"]]
     if continued:
         learnt = sum(not r["result"]["censored"] for r in continued)
-        text += (f" Continued from the {cartpole.CAPS['max_steps']:,}-step cap to {cartpole.CONTINUATION['max_steps']:,} "
-                 f"steps (their bound at the first cap was below {cartpole.CONTINUATION['bound_factor']:,}x the fastest "
+        text += (f" Continued from the {protocol.CAPS['max_steps']:,}-step cap to {protocol.CONTINUATION['max_steps']:,} "
+                 f"steps (their bound at the first cap was below {protocol.CONTINUATION['bound_factor']:,}x the fastest "
                  f"median at that cap): {len(continued):,} runs, of which {learnt:,} then reached the criterion and "
                  f"{len(continued) - learnt:,} stayed censored; the tables and figures use the continuations.")
     return text
 
 
 def continuation_text(scale: str) -> str:
-    continuation = cartpole.SCALES[scale].get("continuation")
+    continuation = protocol.SCALES[scale].get("continuation")
     if not continuation:
         return ""
     return (f", and a run the step cap stopped with fewer than {continuation['bound_factor']:,} times the fastest "
@@ -278,13 +273,13 @@ def worker_hours(records) -> float:
 def superseded(out: Path, *groups) -> list[dict[str, Any]]:
     """The first legs of the continued runs among ``groups``, read from ``out``'s results files: the
     continuations replace them in every table (and re-ran them from step 0), but they were run."""
-    caps = {cartpole.without_step_cap(r): r["key"]["settings"]["max_steps"] for group in groups for r in group}
+    caps = {protocol.without_step_cap(r): r["key"]["settings"]["max_steps"] for group in groups for r in group}
     legs = []
     for name in ("results.jsonl", "variants.jsonl"):
         path = out / name
         if path.exists():
             for record in ResultsFile(path).read():
-                cap = caps.get(cartpole.without_step_cap(record))
+                cap = caps.get(protocol.without_step_cap(record))
                 if cap is not None and record["key"]["settings"]["max_steps"] < cap:
                     legs.append(record)
     return legs
@@ -313,9 +308,9 @@ def write_report(scale: str, out: Path, tuning, primary, variants, deep) -> str:
                     "![readings: robustness](readings_robustness.png)", ""]
     found = claims(primary, variants, chosen)
     first_legs = superseded(out, primary, variants)
-    caps = cartpole.SCALES[scale]["caps"]
+    caps = protocol.SCALES[scale]["caps"]
     temperatures = ", ".join(f"{display(n)} {t:g}" for n, t in chosen.items())
-    readings_text = "; ".join(f"**{name}**: {why}" for name, why in cartpole.READING_WHY.items())
+    readings_text = "; ".join(f"**{name}**: {why}" for name, why in protocol.READING_WHY.items())
     lines = [
         f"# Noisy pole-and-cart ({scale} scale)",
         "",
@@ -323,12 +318,12 @@ def write_report(scale: str, out: Path, tuning, primary, variants, deep) -> str:
         f"{len(variants):,} variant runs; {worker_hours([*tuning, *primary, *variants, *first_legs]):.2f} worker-hours "
         f"(wall time per run on a shared 2-core machine; {worker_hours(first_legs):.2f} of them the first legs of the "
         f"{len(first_legs)} continued runs). Caps: {caps['max_trials']:,} trials or {caps['max_steps']:,} steps, "
-        f"whichever first (recorded per run as `stopped_by`){continuation_text(scale)}. Criterion: one trial of {cartpole.CRITERION:,} steps. "
+        f"whichever first (recorded per run as `stopped_by`){continuation_text(scale)}. Criterion: one trial of {protocol.CRITERION:,} steps. "
         f"Learning trials start from uniform random states in ±0.05 per variable (ours: the paper does not say); the "
-        f"zero start is a labelled variant. Robustness: {cartpole.RESTARTS} frozen greedy restarts from such states, "
-        f"seeds {cartpole.ROBUSTNESS_SEED:,} + run seed. Every run is given learning rate {cartpole.LEARNING_RATE} "
-        f"(the paper's), gamma {cartpole.GAMMA} (ours; AHC {cartpole.AHC_GAMMA}, pole.c's), initial table value "
-        f"{cartpole.Q_INIT} (ours: the paper gives none) and T by the exploration rule: {temperatures}. BOXES "
+        f"zero start is a labelled variant. Robustness: {protocol.RESTARTS} frozen greedy restarts from such states, "
+        f"seeds {protocol.ROBUSTNESS_SEED:,} + run seed. Every run is given learning rate {protocol.LEARNING_RATE} "
+        f"(the paper's), gamma {protocol.GAMMA} (ours; AHC {protocol.AHC_GAMMA}, pole.c's), initial table value "
+        f"{protocol.Q_INIT} (ours: the paper gives none) and T by the exploration rule: {temperatures}. BOXES "
         f"(Sammut & Law's, the paper's, and the classic) act greedily on their statistics, AHC samples its actor.",
         "",
         f"Readings of the noise (the paper's text leaves it open; the literal one is primary, the others are "
@@ -341,7 +336,7 @@ def write_report(scale: str, out: Path, tuning, primary, variants, deep) -> str:
         *figures,
         "## The paper's claims, per reading, model and temperature",
         "",
-        "Thresholds (ours, since the claims are qualitative): `benchmarks/cartpole_claims.py`. "
+        "Thresholds (ours, since the claims are qualitative): `benchmarks/cartpole/claims.py`. "
         f"{sum(c.verdict == AGREES for c in found)} of {len(found)} rows agree.",
         "",
         markdown_table(["claim", "reading, model", "measured", "verdict"], [c.row() for c in found]),
@@ -374,7 +369,7 @@ def temperature_tables(variants, chosen) -> list[str]:
     for r in variants:
         name, s = r["key"]["algorithm"], r["key"]["settings"]
         t = s["hyper"]["temperature"]
-        if name not in cartpole.BOLTZMANN_LEARNERS or t == chosen.get(name):
+        if name not in protocol.BOLTZMANN_LEARNERS or t == chosen.get(name):
             continue
         env = s["env"]
         by.setdefault((s["reading"], env["noise_model"], name, t), {}).setdefault(env["noise_level"], []).append(r["result"])
@@ -387,46 +382,3 @@ def temperature_tables(variants, chosen) -> list[str]:
             "The Boltzmann learners at the claim temperatures (0.01, 0.02) other than the rule's choice; median trials "
             "to criterion per level (censored / runs).", "",
             markdown_table(["reading", "model", "learner", "T", "median trials per level"], rows), ""]
-
-
-def recorded(scale: str, out: Path) -> list[dict[str, Any]]:
-    """The records of ``out``'s results files that belong to ``scale``'s grid, in the order
-    ``cartpole.run`` returns them (tuning, primary, variants, SB3): what a sweep has finished so far."""
-    from sb3_traces.sweep.grid import run_id
-
-    config = cartpole.SCALES[scale]
-
-    def on_file(name: str, keys: list[dict[str, Any]]) -> list[dict[str, Any]]:
-        path = out / name
-        if not path.exists():
-            return []
-        by_id = {run_id(record["key"]): record for record in map(json.loads, path.read_text().splitlines())}
-        return [by_id[i] for i in map(run_id, keys) if i in by_id]
-
-    tuning = on_file("tuning.jsonl", cartpole.tuning_keys(config))
-    chosen = chosen_temperatures(tuning)
-    primary, variants = cartpole.with_continuations(
-        config, on_file("results.jsonl", cartpole.primary_keys(config, chosen)),
-        on_file("variants.jsonl", cartpole.variant_keys(config, chosen)), on_file)
-    return [*tuning, *primary, *variants, *on_file("deep_results.jsonl", cartpole.deep_keys(config))]
-
-
-def main(argv: list[str] | None = None) -> None:
-    from benchmarks import reproduce
-    from benchmarks.common.experiment_cli import SCALES, default_output
-
-    parser = argparse.ArgumentParser(prog="python -m benchmarks.cartpole_report",
-                                     description="Rewrite the cart-pole report from the runs on file (runs nothing).")
-    parser.add_argument("--scale", choices=SCALES, default="quick")
-    parser.add_argument("--out", type=Path, default=None, help="the experiment's folder (default: as the sweep's)")
-    args = parser.parse_args(argv)
-    out = args.out or default_output("cartpole", args.scale)
-    records = recorded(args.scale, out)
-    write_report(args.scale, out, *split(records))
-    if (out.parent / "REPORT.md").exists():
-        reproduce.refresh_cartpole(out.parent, records)
-    print(f"wrote {out / 'report.md'} from {len(records):,} runs")
-
-
-if __name__ == "__main__":
-    main(sys.argv[1:])

@@ -16,7 +16,7 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from benchmarks.deep_baselines import make_deep_model
+from benchmarks.common.deep_baselines import make_deep_model
 
 DEEP_DOMAIN = "NoisyCartPole-v0"
 
