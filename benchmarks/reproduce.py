@@ -26,6 +26,8 @@ from benchmarks.cartpole.report import superseded
 from benchmarks.cartpole.run import run as run_cartpole
 from benchmarks.common.experiment_cli import RESULTS_ROOT, SCALES, SweepOptions
 from benchmarks.common.markdown import markdown_table
+from benchmarks.common.verdicts import tally, tally_text
+from benchmarks.common.worker_time import worker_seconds, worker_time
 from benchmarks.hexapod import report as hexapod_report
 from benchmarks.hexapod.run import run as run_hexapod
 from benchmarks.nonmarkov import summary as nonmarkov_summary
@@ -33,6 +35,7 @@ from benchmarks.nonmarkov.run import run as run_nonmarkov
 from benchmarks.study4 import summary as study4_summary
 from benchmarks.study4.run import run as run_study4
 from sb3_traces.common.docstrings import first_sentence
+from sb3_traces.sweep import ResultsFile
 
 DISCUSSION = Path(__file__).resolve().parent / "discussion.md"
 
@@ -46,7 +49,9 @@ class Experiment:
     :param command: the module of ``python -m benchmarks.<command>``
     :param report: its own report, relative to its folder
     :param run: ``run(scale, folder, options) -> records``: the sweep (or, report-only, the runs on file)
-    :param section: ``section(records) -> (lines, claims rows)``: its section and its rows of the claims table
+    :param section: ``section(records) -> (lines, claims rows)``: its section and its rows of the claims
+        table, each ``[claim, measured, verdict, evidence]`` (``evidence`` names the set of runs the
+        verdict rests on: rows sharing it and the claim are counted once)
     :param extra_seconds: worker seconds its records do not hold (e.g. the first legs of continued runs)
     """
 
@@ -60,7 +65,7 @@ class Experiment:
 
 
 def _continued_first_legs(folder: Path, records: list[dict[str, Any]]) -> float:
-    return sum(r["elapsed_s"] for r in superseded(folder, records))
+    return worker_seconds(superseded(folder, records))
 
 
 #: the experiments with records, in the order REPORT.md shows them (a new one: one entry here)
@@ -70,59 +75,69 @@ EXPERIMENTS = (
     Experiment("nonmarkov", "2. non-Markov problem", "nonmarkov", "report.md", run_nonmarkov, nonmarkov_summary.summary),
     Experiment("hexapod", "3. hexapod", "hexapod", "report.md", run_hexapod, hexapod_report.summary),
 )
+#: at quick scale, before anything else: nothing there is evidence
+QUICK_WARNING = [
+    "**Quick scale: a check that the pipeline runs, not evidence.** Every run here is a few seconds to a "
+    "few minutes long (budgets and seeds: the `quick` rows of each `SCALES` table), far short of the "
+    "paper's; the verdicts below only show that the rule runs, and most must read *cannot be judged* or "
+    "*not separable*. The paper-scale results are `benchmarks/results/REPORT.md`.",
+    "",
+]
 #: the order they run in (shortest first)
 RUN_ORDER = ("nonmarkov", "hexapod", "cartpole")
 #: study 4 keeps its own report (``REPORT.md`` of its folder); REPORT.md links it and shows its headline table
 STUDY4 = ("4. step-size study", "study4", "study4/REPORT.md")
 
 
-def worker_time(seconds: float) -> str:
-    """A total of runs' wall times in the largest unit that reads well (hours, minutes or seconds)."""
-    if seconds >= 3600:
-        return f"{seconds / 3600:.1f} worker-hours"
-    if seconds >= 60:
-        return f"{seconds / 60:.1f} worker-minutes"
-    return f"{seconds:.1f} worker-seconds"
-
-
 def write_summary(
     scale: str, out: Path, results: dict[str, list[dict[str, Any]]], elapsed: float, study4_report: Path | None = None
 ) -> str:
-    sections, claims = [], []
-    run_seconds = 0.0
+    sections, claims, cost = [], [], {}
     for experiment in EXPERIMENTS:
         records = results.get(experiment.name)
         if records:
-            run_seconds += sum(r["elapsed_s"] for r in records) + experiment.extra_seconds(out / experiment.name, records)
+            cost[experiment.name] = worker_seconds(records) + experiment.extra_seconds(out / experiment.name, records)
             lines, found = experiment.section(records)
             sections += lines
             claims += found
-    made = [[e.title, f"`python -m benchmarks.{e.command} --scale {scale}`", f"[{e.name}/{e.report}]({e.name}/{e.report})"]
-            for e in EXPERIMENTS]
-    made.append([STUDY4[0], f"`python -m benchmarks.{STUDY4[1]} --scale {scale}`", f"[{STUDY4[2]}]({STUDY4[2]})"])
+    study4_runs = out / "study4" / f"results_{scale}.jsonl"
+    if study4_report and study4_runs.exists():
+        cost["study4"] = worker_seconds(ResultsFile(study4_runs).read())
+
+    def spent(name: str) -> str:
+        return worker_time(cost[name]) if name in cost else "-"
+
+    made = [[e.title, f"`python -m benchmarks.{e.command} --scale {scale}`", f"[{e.name}/{e.report}]({e.name}/{e.report})",
+             spent(e.name)] for e in EXPERIMENTS]
+    made.append([STUDY4[0], f"`python -m benchmarks.{STUDY4[1]} --scale {scale}`", f"[{STUDY4[2]}]({STUDY4[2]})", spent("study4")])
     text = [
         f"# Reproducing Pendrith & Ryan (ICML 1996): {scale} scale",
         "",
+        *(QUICK_WARNING if scale == "quick" else []),
         f"Made by `python -m benchmarks.reproduce --scale {scale}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; "
-        f"this invocation {elapsed / 60:.1f} min, the runs {worker_time(run_seconds)} in all, measured per run on a "
-        "2-core machine shared with other jobs). Every run is seeded; the raw "
+        f"this invocation {elapsed / 60:.1f} min, the runs {worker_time(sum(cost.values()))} in all, each run's wall "
+        "time summed from its record, on a 2-core machine shared with other jobs). Every run is seeded; the raw "
         "per-run results are the `results.jsonl` files next to each experiment's report. Intervals are two-sided "
-        "Student-t 95 % intervals over seeds (differences: Welch).",
+        "95 % intervals over seeds: Student t for means, Welch for differences, order statistics for medians.",
         "",
         "## How these results were made",
         "",
-        markdown_table(["experiment", "command (one experiment alone)", "report"], made),
+        markdown_table(["experiment", "command (one experiment alone)", "report", "the runs' worker time"], made),
         "",
-        "Scales, seeds and budgets are the `SCALES` tables at the top of each module; the reports state "
+        "Scales, seeds and budgets are the `SCALES` tables of each experiment's `protocol.py`; the reports state "
         "them. `--backend ray --ray-address auto` runs the same sweep on a Ray cluster; a killed sweep resumes.",
         "",
         "## The paper's claims against the measurements",
         "",
         "Claims as the paper's abstract and text state them (its own tables are not available here; "
-        "the protocols: docs/experiments.md); "
-        "'agrees' = the 95 % Welch interval of the difference excludes 0 in the claimed direction.",
+        "the protocols: docs/experiments.md). Every verdict follows the one rule stated in docs/experiments.md "
+        "(\"How a verdict is drawn\"): *agrees* or *disagrees* when the 95 % interval of the quantity the claim is "
+        "about lies wholly on one side, *not separable* when it reaches both, *cannot be judged* when the runs "
+        "cannot decide.",
         "",
-        markdown_table(["claim", "measured", "verdict"], claims),
+        markdown_table(["claim", "measured", "verdict"], [row[:3] for row in claims]),
+        "",
+        f"Counted once per claim and set of runs: {tally_text(tally((row[0], row[3], row[2].split(' (')[0]) for row in claims))}.",
         "",
         *sections,
         *(study4_summary.summary(study4_report, out) if study4_report else []),

@@ -1,5 +1,5 @@
-"""The paper's five claims for the noisy pole-and-cart, each measured and given a verdict
-(agrees / partly / not reproduced) per reading of the noise, noise model and temperature.
+"""The paper's five claims for the noisy pole-and-cart, each measured and judged by the one
+verdict rule (``benchmarks/common/verdicts.py``) per reading of the noise, noise model and temperature.
 
 The claims (Pendrith & Ryan 1996, Sec. 5): (1) as noise rises 1-step QL's learning time is hit
 hardest: at 8 % about three orders of magnitude slower than BOXES and two orders slower than the
@@ -9,28 +9,47 @@ to initial conditions; (4) QL, Q-Trace and P-Trace have similar robustness, 10.1
 noise, falling to 0.4-1.1 (model 1) and 2.7-4.2 (model 2) at 8 %; BOXES is the least robust below
 5 %, AHC lies between; (5) the two noise models give similar results.
 
-The paper's words are qualitative; the thresholds that turn them into verdicts are ours, stated
-here and in the report: "comparable" = medians within a factor of 10; "about three (two) orders
-of magnitude" = a ratio within half an order of 1,000 (100), i.e. 316-3,162 (32-316), a censored
-ratio counting when its lower bound reaches the band; "similar robustness" = 95 % intervals that
-overlap, "in the paper's range" = an interval that meets it; "similar results" of the two models
-= every learner's median within a factor of 3 at every common level. "BOXES" in the claims is
-Sammut & Law's (the paper's); the classic is reported beside it.
+Each claim is about a quantity with a 95 % interval: a ratio of median learning times
+(order-statistic intervals, open where a censored run enters them, each median at the joint level
+of the medians the ratio reads), a difference of mean robustness (Welch), a mean robustness
+(Student t). The words are the paper's, the thresholds that make them quantities are ours:
+"comparable" = the largest median within 10x the smallest; "about three (two) orders of magnitude"
+= a ratio within half an order of 1,000 (100), i.e. 316-3,162 (32-316); "similar robustness" =
+every pairwise difference of mean robustness within +-2 (of 20 restarts); "in the paper's range" =
+the mean inside it; "similar results" of the two models = every learner's median within a factor
+of 3 at every common level; "good medians" = below all but at most one other learner's at every
+level; "sensitive to initial conditions" = the widest spread over seeds (upper over lower quartile)
+at every level. A claim of several parts agrees when every part does (``verdicts.combine``). "BOXES"
+in the claims is Sammut & Law's (the paper's); the classic is reported beside it.
 """
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from benchmarks.cartpole.analysis import CensoredMedian, Ratio, censored_median, quartile_ratio, ratio
+from benchmarks.cartpole.analysis import CensoredMedian, censored_median, lower_bounds, quartile_ratio
 from benchmarks.cartpole.protocol import BOLTZMANN_LEARNERS, OWN_EXPLORATION
-from benchmarks.common.stats import mean_ci
+from benchmarks.common.verdicts import (
+    AGREES,
+    DISAGREES,
+    NOT_SEPARABLE,
+    Interval,
+    Verdict,
+    combine,
+    difference_interval,
+    joint_level,
+    judge,
+    mean_interval,
+    median_interval,
+    product_interval,
+    quantile_interval,
+)
 
-AGREES, PARTLY, NOT_REPRODUCED = "agrees", "partly", "not reproduced"
 PAPER_BOXES = "boxes_sl"
 #: the learners of the paper's claims ("the others" of claim 1: all but QL and BOXES)
 PAPER_LEARNERS = ("boxes_sl", "ahc", "qlearning", "ptrace", "qtrace", "ctrace")
@@ -42,6 +61,7 @@ COMPARABLE_FACTOR = 10.0
 THREE_ORDERS = (10**2.5, 10**3.5)
 TWO_ORDERS = (10**1.5, 10**2.5)
 SIMILAR_MODELS_FACTOR = 3.0
+SIMILAR_ROBUSTNESS_MARGIN = 2.0  # "similar robustness": means within 2 of 20 restarts
 TOP_LEVEL = 0.08
 LOW_NOISE = 0.01  # "low noise": levels up to 1 %
 BOXES_BELOW = 0.05  # "least robust below 5 %"
@@ -99,7 +119,8 @@ class Condition:
 
 
 def conditions(records: list[dict[str, Any]], chosen: dict[str, float]) -> dict[tuple[str, str, str], Condition]:
-    """Group tabular records by (reading, start state, model); the learners at their chosen T."""
+    """Group tabular records by (reading, start state, model); the learners at their chosen T. Each
+    result keeps its run's seed (``"seed"``), so that equal runs under two labels are seen as one."""
     grouped: dict[tuple[str, str, str], Condition] = {}
     for record in records:
         s = record["key"]["settings"]
@@ -108,30 +129,66 @@ def conditions(records: list[dict[str, Any]], chosen: dict[str, float]) -> dict[
         name = record["key"]["algorithm"]
         learner = (name, None) if name in OWN_EXPLORATION else (name, float(s["hyper"]["temperature"]))
         condition = grouped.setdefault(where, Condition(*where, {}, dict(chosen)))
-        condition.cells.setdefault(learner, {}).setdefault(float(env["noise_level"]), []).append(record["result"])
+        result = {**record["result"], "seed": record["key"]["seed"]}
+        condition.cells.setdefault(learner, {}).setdefault(float(env["noise_level"]), []).append(result)
     return grouped
+
+
+#: result fields that differ between two computations of the same run (timings)
+TIMINGS = ("cpu_s", "elapsed_s")
+
+
+def fingerprints(results: list[dict[str, Any]]) -> frozenset[str]:
+    """The runs of ``results`` as canonical strings, timings left out: equal runs, equal strings."""
+    return frozenset(json.dumps({k: v for k, v in r.items() if k not in TIMINGS}, sort_keys=True) for r in results)
 
 
 @dataclass
 class Claim:
-    """One row of the claims table."""
+    """One row of the claims table: the verdict (``verdicts.judge``) and the runs it rests on."""
 
     claim: str
     condition: str
     measured: str
-    verdict: str
+    outcome: Verdict
+    runs: frozenset[str] = frozenset()
+
+    @property
+    def verdict(self) -> str:
+        return self.outcome.verdict
 
     def row(self) -> list[str]:
-        return [self.claim, self.condition, self.measured, self.verdict]
+        return [self.claim, self.condition, self.measured, str(self.outcome)]
 
 
-def _slowdown(condition: Condition, name: str, level: float) -> Ratio:
-    return ratio(condition.median(name, level), condition.median(name, 0.0))
+def _runs(condition: Condition, names, levels) -> frozenset[str]:
+    return fingerprints([r for n in names for level in levels for r in condition.results(n, level)])
 
 
-def _band(r: Ratio, band: tuple[float, float]) -> bool:
-    """The ratio lies in the band, or is a lower bound that reaches it."""
-    return r.low >= band[0] and (r.high <= band[1] or math.isinf(r.high))
+def _median(condition: Condition, name: str, level: float, confidence: float) -> Interval:
+    """The interval of a cell's median learning time (censored runs at their bound, open above)."""
+    trials, censored = lower_bounds(condition.results(name, level))
+    return median_interval(trials, censored, confidence)
+
+
+def _all_censored(condition: Condition, names, level: float) -> bool:
+    return all(r["censored"] for n in names for r in condition.results(n, level))
+
+
+def _times(r: Interval) -> str:
+    return r.text(unit="x")
+
+
+def _slowdown_over(condition: Condition, a: str, b: str, level: float) -> Interval:
+    """``(a's median at level / at 0 %) / (b's median at level / at 0 %)``: four medians, jointly 95 %."""
+    c = joint_level(4)
+    return product_interval([_median(condition, a, level, c), _median(condition, b, 0.0, c)],
+                            [_median(condition, a, 0.0, c), _median(condition, b, level, c)])
+
+
+def _median_ratio(condition: Condition, a: str, b: str, level: float) -> Interval:
+    c = joint_level(2)
+    return product_interval([_median(condition, a, level, c)], [_median(condition, b, level, c)])
 
 
 def _last_level_all_known(condition: Condition, names) -> float | None:
@@ -141,28 +198,27 @@ def _last_level_all_known(condition: Condition, names) -> float | None:
 
 
 def hit_hardest(condition: Condition) -> Claim | None:
-    """(1a) As noise rises QL's learning time grows the most (median at 8 % over median at 0 %)."""
+    """(1a) As noise rises QL's learning time grows the most: QL's slowdown (median at 8 % over
+    median at 0 %) over each other learner's, above 1."""
     names = [n for n in PAPER_LEARNERS if condition.levels(n)]
     if "qlearning" not in names or not condition.has(names, [0.0, TOP_LEVEL]):
         return None
-    claim = "(1) as noise rises 1-step QL is hit hardest (median at 8 % / at 0 %)"
-    slow = {n: _slowdown(condition, n, TOP_LEVEL) for n in names}
-    measured = "; ".join(f"{display(n)} {slow[n].text()}" for n in names)
+    claim = "(1) as noise rises 1-step QL is hit hardest (its slowdown 0 → 8 % over each other's, above 1)"
+    others = [n for n in names if n != "qlearning"]
+
+    def over(level: float) -> dict[str, Interval]:
+        return {n: _slowdown_over(condition, "qlearning", n, level) for n in others}
+
+    at_top = over(TOP_LEVEL)
+    measured = "QL's slowdown over: " + "; ".join(f"{display(n)}'s {_times(r)}" for n, r in at_top.items())
     last = _last_level_all_known(condition, names)
     if last is not None and last < TOP_LEVEL:
-        measured += f". At {last:.1%}, the last level where every median is known: " + "; ".join(
-            f"{display(n)} {_slowdown(condition, n, last).text()}" for n in names)
-    if all(condition.median(n, TOP_LEVEL).censored for n in names):
-        return Claim(claim, condition.label, f"no learner's median reaches the criterion at 8 %. {measured}", NOT_REPRODUCED)
-    others = [slow[n] for n in names if n != "qlearning"]
-    ql = slow["qlearning"]
-    if ql.low > max(o.high for o in others):
-        verdict = AGREES
-    elif ql.low >= max(o.low for o in others) and ql.high > max(o.low for o in others):
-        verdict = PARTLY
-    else:
-        verdict = NOT_REPRODUCED
-    return Claim(claim, condition.label, measured, verdict)
+        measured += (f". At {last:.1%}, the last level where every median is known (not judged): "
+                     + "; ".join(f"{display(n)}'s {_times(r)}" for n, r in over(last).items()))
+    runs = _runs(condition, names, [0.0, TOP_LEVEL])
+    if _all_censored(condition, names, TOP_LEVEL):
+        return Claim(claim, condition.label, measured, judge(None, above=1.0, cannot="every run censored at 8 %"), runs)
+    return Claim(claim, condition.label, measured, combine([judge(r, above=1.0) for r in at_top.values()]), runs)
 
 
 def orders_at_top(condition: Condition) -> Claim | None:
@@ -170,38 +226,40 @@ def orders_at_top(condition: Condition) -> Claim | None:
     names = [PAPER_BOXES, "qlearning", *OTHERS]
     if not condition.has(names, [TOP_LEVEL]):
         return None
-    claim = "(1) at 8 % QL is ~3 orders of magnitude slower than BOXES, ~2 than the others (ratio of medians)"
+    claim = "(1) at 8 % QL is ~3 orders of magnitude slower than BOXES (316-3,162x), ~2 than the others (32-316x)"
     medians = {n: condition.median(n, TOP_LEVEL) for n in names}
-    to_boxes = ratio(medians["qlearning"], medians[PAPER_BOXES])
-    to_others = {n: ratio(medians["qlearning"], medians[n]) for n in OTHERS}
+    to_boxes = _median_ratio(condition, "qlearning", PAPER_BOXES, TOP_LEVEL)
+    to_others = {n: _median_ratio(condition, "qlearning", n, TOP_LEVEL) for n in OTHERS}
     measured = (f"medians: " + ", ".join(f"{display(n)} {medians[n].text(interval=False)}" for n in names)
-                + f". QL / BOXES {to_boxes.text()}; " + "; ".join(f"QL / {display(n)} {r.text()}" for n, r in to_others.items()))
-    if all(m.censored for m in medians.values()):
-        return Claim(claim, condition.label, f"no learner learns at 8 %: {measured}", NOT_REPRODUCED)
-    if _band(to_boxes, THREE_ORDERS) and all(_band(r, TWO_ORDERS) for r in to_others.values()):
-        verdict = AGREES
-    elif to_boxes.low >= 10.0 and all(r.low > 1.0 for r in to_others.values()):
-        verdict = PARTLY
-    else:
-        verdict = NOT_REPRODUCED
-    return Claim(claim, condition.label, measured, verdict)
+                + f". QL / BOXES {_times(to_boxes)}; " + "; ".join(f"QL / {display(n)} {_times(r)}" for n, r in to_others.items()))
+    runs = _runs(condition, names, [TOP_LEVEL])
+    if _all_censored(condition, names, TOP_LEVEL):
+        return Claim(claim, condition.label, measured, judge(None, above=1.0, cannot="every run censored at 8 %"), runs)
+    parts = [judge(to_boxes, above=THREE_ORDERS[0], below=THREE_ORDERS[1])]
+    parts += [judge(r, above=TWO_ORDERS[0], below=TWO_ORDERS[1]) for r in to_others.values()]
+    return Claim(claim, condition.label, measured, combine(parts), runs)
 
 
 def comparable_at_zero(condition: Condition) -> Claim | None:
-    """(2) At 0 % the learning times of all are comparable (medians within a factor of 10)."""
+    """(2) At 0 % the learning times of all are comparable: the largest median over the smallest
+    (every median at the joint level of all of them) below 10."""
     names = [n for n in PAPER_LEARNERS if condition.results(n, 0.0)]
     if len(names) < len(PAPER_LEARNERS):
         return None
     medians = {n: condition.median(n, 0.0) for n in names}
-    largest, smallest = max(m.high for m in medians.values()), min(m.low for m in medians.values())
-    spread = largest / smallest
+    level = joint_level(len(names))
+    intervals = [_median(condition, n, 0.0, level) for n in names]
+    estimate = max(m.low for m in medians.values()) / min(m.low for m in medians.values())
+    low = max(1.0, max(i.low for i in intervals) / min(i.high for i in intervals))
+    high = math.inf if any(i.low <= 0 for i in intervals) else max(i.high for i in intervals) / min(i.low for i in intervals)
+    spread = Interval(estimate, low, high)
     measured = ", ".join(f"{display(n)} {m.text()}" for n, m in medians.items())
     classic = condition.median("boxes", 0.0)
     if classic is not None:
         measured += f" (classic BOXES {classic.text()})"
-    measured += "; a median is censored" if math.isinf(largest) else f"; largest / smallest median {spread:,.3g}x"
-    verdict = AGREES if spread <= COMPARABLE_FACTOR else PARTLY if spread <= 3 * COMPARABLE_FACTOR else NOT_REPRODUCED
-    return Claim("(2) at 0 % the learning times of all are comparable (within 10x)", condition.label, measured, verdict)
+    measured += f"; largest / smallest median {_times(spread)}"
+    return Claim("(2) at 0 % the learning times of all are comparable (largest / smallest median below 10)",
+                 condition.label, measured, judge(spread, below=COMPARABLE_FACTOR), _runs(condition, names, [0.0]))
 
 
 def actual_return_stable(condition: Condition) -> Claim | None:
@@ -209,94 +267,113 @@ def actual_return_stable(condition: Condition) -> Claim | None:
     names = [*ACTUAL_RETURN, "qlearning", "ahc"]
     if not condition.has(names, [0.0, TOP_LEVEL]):
         return None
-    slow = {n: _slowdown(condition, n, TOP_LEVEL) for n in names}
-    measured = "slowdown 0 → 8 %: " + "; ".join(f"{display(n)} {slow[n].text()}" for n in names)
-    if all(condition.median(n, TOP_LEVEL).censored for n in names):
-        return Claim("(3) the actual-return learners (BOXES, P-Trace, Q-Trace) are more stable as noise rises",
-                     condition.label, f"no learner learns at 8 %. {measured}", NOT_REPRODUCED)
-    below_ql = [slow[n].high < slow["qlearning"].low for n in ACTUAL_RETURN]
-    below_both = [b and slow[n].high < slow["ahc"].low for n, b in zip(ACTUAL_RETURN, below_ql)]
-    verdict = AGREES if all(below_both) else PARTLY if all(below_ql) or sum(below_both) >= 2 else NOT_REPRODUCED
-    return Claim("(3) the actual-return learners (BOXES, P-Trace, Q-Trace) are more stable as noise rises "
-                 "(slow down less than QL and AHC)", condition.label, measured, verdict)
+    claim = ("(3) the actual-return learners (BOXES, P-Trace, Q-Trace) are more stable as noise rises "
+             "(slowdown 0 → 8 % over QL's and over AHC's, below 1)")
+    pairs = {(a, b): _slowdown_over(condition, a, b, TOP_LEVEL) for a in ACTUAL_RETURN for b in ("qlearning", "ahc")}
+    measured = "slowdown over: " + "; ".join(f"{display(a)} / {display(b)} {_times(r)}" for (a, b), r in pairs.items())
+    runs = _runs(condition, names, [0.0, TOP_LEVEL])
+    if _all_censored(condition, names, TOP_LEVEL):
+        return Claim(claim, condition.label, measured, judge(None, below=1.0, cannot="every run censored at 8 %"), runs)
+    return Claim(claim, condition.label, measured, combine([judge(r, below=1.0) for r in pairs.values()]), runs)
+
+
+def _spread(condition: Condition, name: str, level: float, confidence: float) -> Interval:
+    """Upper over lower quartile of the learning times (censored runs open above), jointly ``confidence``."""
+    trials, censored = lower_bounds(condition.results(name, level))
+    each = 1.0 - (1.0 - confidence) / 2  # two quartiles of one sample: Bonferroni
+    return product_interval([quantile_interval(trials, 0.75, censored, each)],
+                            [quantile_interval(trials, 0.25, censored, each)])
 
 
 def ahc_sensitive(condition: Condition) -> Claim | None:
-    """(3b) AHC has good medians (lowest or second lowest) but a wide spread over seeds."""
+    """(3b) AHC has good medians (below all but at most one other learner's) but the widest spread
+    over seeds (upper / lower quartile), at every level where every learner's median is known."""
     names = [n for n in PAPER_LEARNERS if condition.levels(n)]
     if "ahc" not in names:
         return None
-    levels = [level for level in condition.levels("ahc") if condition.has(names, [level])]
-    ranks, spreads = [], {n: [] for n in names}
+    others = [n for n in names if n != "ahc"]
+    levels = [level for level in condition.levels("ahc") if condition.has(names, [level])
+              and not any(condition.median(n, level).censored for n in names)]
+    good, wide = [], []
     for level in levels:
-        lows = {n: condition.median(n, level).low for n in names}
-        ranks.append(1 + sum(lows[n] < lows["ahc"] for n in names if n != "ahc"))
-        for n in names:
-            spreads[n].append(quartile_ratio(condition.results(n, level)))
-    good = sum(r <= 2 for r in ranks)
-    finite = {n: [v for v in s if math.isfinite(v)] for n, s in spreads.items()}
-    typical = {n: float(np.exp(np.mean(np.log(v)))) if v else math.inf for n, v in finite.items()}
-    widest = max(typical, key=typical.get)
-    measured = (f"AHC's median is among the 2 lowest at {good} of {len(levels)} levels; spread over seeds "
-                f"(upper / lower quartile, geometric mean over levels): "
+        ratios = [_median_ratio(condition, "ahc", n, level) for n in others]
+        below = sum(r.high < 1.0 and not r.undecided for r in ratios)
+        above = sum(r.low > 1.0 and not r.undecided for r in ratios)
+        outcome = AGREES if below >= len(others) - 1 else DISAGREES if above >= 2 else NOT_SEPARABLE
+        good.append(Verdict(outcome))
+        c = joint_level(2)
+        wide.append(combine([judge(product_interval([_spread(condition, "ahc", level, c)],
+                                                    [_spread(condition, n, level, c)]), above=1.0) for n in others]))
+    spreads = {n: [quartile_ratio(condition.results(n, level)) for level in levels] for n in names}
+    typical = {n: float(np.exp(np.mean(np.log(v)))) if (v := [x for x in s if math.isfinite(x)]) else math.inf
+               for n, s in spreads.items()}
+
+    def count(parts: list[Verdict]) -> str:
+        return ", ".join(f"{sum(p.verdict == v for p in parts)} {v}" for v in (AGREES, DISAGREES, NOT_SEPARABLE)
+                         if any(p.verdict == v for p in parts))
+
+    measured = (f"good medians, per level ({len(levels)}): {count(good)}; widest spread, per level: {count(wide)}. "
+                "Spread over seeds (upper / lower quartile, geometric mean over levels): "
                 + ", ".join(f"{display(n)} {typical[n]:.2g}" for n in names))
-    good_medians, sensitive = good >= len(levels) / 2, widest == "ahc"
-    verdict = AGREES if good_medians and sensitive else PARTLY if good_medians or sensitive else NOT_REPRODUCED
     return Claim("(3) AHC has good medians but is sensitive to initial conditions (widest spread over seeds)",
-                 condition.label, measured, verdict)
+                 condition.label, measured, combine(good + wide), _runs(condition, names, levels))
 
 
-def _ci_text(values: list[float]) -> str:
-    mean, half = mean_ci(values)
-    return f"{mean:.1f} ± {half:.1f}" if math.isfinite(half) else f"{mean:.1f}"
+def _mean_text(values: list[float]) -> str:
+    return mean_interval(values).text(digits=1) if len(values) > 1 else f"{np.mean(values):.1f}"
 
 
-def _interval(values: list[float]) -> tuple[float, float]:
-    mean, half = mean_ci(values)
-    half = half if math.isfinite(half) else 0.0
-    return mean - half, mean + half
-
-
-def _overlap(a: tuple[float, float], b: tuple[float, float]) -> bool:
-    return a[0] <= b[1] and b[0] <= a[1]
+def _nothing_learnt(condition: Condition, names, levels) -> bool:
+    """Every run censored (each scores 0 robustness): no learner learnt anything to be robust with."""
+    return all(_all_censored(condition, names, level) for level in levels)
 
 
 def robustness_range(condition: Condition, where: str) -> Claim | None:
-    """(4) QL, Q-Trace, P-Trace: similar robustness, in the paper's range at low noise / at 8 %."""
+    """(4) QL, Q-Trace, P-Trace: similar robustness (every pairwise difference of means within
+    ``SIMILAR_ROBUSTNESS_MARGIN``), each mean in the paper's range, at low noise / at 8 %."""
     levels = [level for level in condition.levels() if level <= LOW_NOISE] if where == "low noise" else [TOP_LEVEL]
     if not levels or not condition.has(SIMILAR_ROBUSTNESS, levels):
         return None
     paper = PAPER_ROBUSTNESS["low noise" if where == "low noise" else condition.model]
     values = {n: condition.robustness(n, levels) for n in SIMILAR_ROBUSTNESS}
-    intervals = {n: _interval(v) for n, v in values.items()}
-    similar = all(_overlap(intervals[a], intervals[b]) for a in values for b in values)
-    in_range = all(_overlap(i, paper) for i in intervals.values())
     shown = "0-1 %" if where == "low noise" else "8 %"
-    measured = (f"mean robustness (of 20) at {shown}: " + ", ".join(f"{display(n)} {_ci_text(v)}" for n, v in values.items())
-                + f"; paper {paper[0]}-{paper[1]}")
-    verdict = AGREES if similar and in_range else PARTLY if similar or in_range else NOT_REPRODUCED
-    return Claim(f"(4) QL, Q-Trace, P-Trace have similar robustness, {paper[0]}-{paper[1]} at {where}",
-                 condition.label, measured, verdict)
+    margin = SIMILAR_ROBUSTNESS_MARGIN
+    differences = {(a, b): difference_interval(values[a], values[b])
+                   for i, a in enumerate(SIMILAR_ROBUSTNESS) for b in SIMILAR_ROBUSTNESS[i + 1:]}
+    measured = (f"mean robustness (of 20) at {shown}: " + ", ".join(f"{display(n)} {_mean_text(v)}" for n, v in values.items())
+                + f"; paper {paper[0]}-{paper[1]}; differences: "
+                + ", ".join(f"{display(a)} − {display(b)} {d.text(digits=1)}" for (a, b), d in differences.items()))
+    claim = f"(4) QL, Q-Trace, P-Trace have similar robustness (within ±{margin:g}), {paper[0]}-{paper[1]} at {where}"
+    runs = _runs(condition, SIMILAR_ROBUSTNESS, levels)
+    if _nothing_learnt(condition, SIMILAR_ROBUSTNESS, levels):
+        return Claim(claim, condition.label, measured, judge(None, above=0.0, cannot="nothing learnt: every run censored"), runs)
+    parts = [judge(d, above=-margin, below=margin) for d in differences.values()]
+    parts += [judge(mean_interval(v), above=paper[0], below=paper[1]) for v in values.values()]
+    return Claim(claim, condition.label, measured, combine(parts), runs)
 
 
 def boxes_least_robust(condition: Condition) -> list[Claim]:
-    """(4) BOXES is the least robust below 5 %; AHC lies between BOXES and QL, Q-Trace, P-Trace."""
+    """(4) BOXES is the least robust below 5 % (its mean minus each other's, below 0); AHC lies
+    between BOXES and QL, Q-Trace, P-Trace (above BOXES', below each of the three)."""
     names = [n for n in (*PAPER_LEARNERS, "boxes") if condition.levels(n)]
     levels = [level for level in condition.levels() if level < BOXES_BELOW]
     if not set(PAPER_LEARNERS) <= set(names) or not levels or not condition.has(names, levels):
         return []
-    means = {n: float(np.mean(condition.robustness(n, levels))) for n in names}
+    values = {n: condition.robustness(n, levels) for n in names}
     shown = f"mean robustness below 5 % ({len(levels)} levels): " + ", ".join(
-        f"{display(n)} {_ci_text(condition.robustness(n, levels))}" for n in names)
-    paper_names = [n for n in names if n != "boxes"]
-    order = sorted(paper_names, key=means.get)
-    least = AGREES if order[0] == PAPER_BOXES else PARTLY if order[1] == PAPER_BOXES else NOT_REPRODUCED
-    three = min(means[n] for n in SIMILAR_ROBUSTNESS)
-    above_boxes, below_three = means["ahc"] > means[PAPER_BOXES], means["ahc"] < three
-    between = AGREES if above_boxes and below_three else PARTLY if above_boxes or below_three else NOT_REPRODUCED
-    return [Claim("(4) BOXES is the least robust below 5 %", condition.label, shown, least),
+        f"{display(n)} {_mean_text(v)}" for n, v in values.items())
+    others = [n for n in PAPER_LEARNERS if n != PAPER_BOXES]
+    boxes_minus = {n: difference_interval(values[PAPER_BOXES], values[n]) for n in others}
+    least = combine([judge(d, below=0.0) for d in boxes_minus.values()])
+    ahc_minus = {n: difference_interval(values["ahc"], values[n]) for n in (PAPER_BOXES, *SIMILAR_ROBUSTNESS)}
+    between = combine([judge(ahc_minus[PAPER_BOXES], above=0.0),
+                       *[judge(ahc_minus[n], below=0.0) for n in SIMILAR_ROBUSTNESS]])
+    runs = _runs(condition, PAPER_LEARNERS, levels)
+    return [Claim("(4) BOXES is the least robust below 5 % (its mean robustness minus each other's, below 0)",
+                  condition.label, shown + "; BOXES − " + ", ".join(
+                      f"{display(n)} {d.text(digits=1)}" for n, d in boxes_minus.items()), least, runs),
             Claim("(4) AHC's robustness lies between BOXES' and QL / Q-Trace / P-Trace's (below 5 %)", condition.label,
-                  f"AHC {means['ahc']:.1f}, BOXES {means[PAPER_BOXES]:.1f}, lowest of the three {three:.1f}", between)]
+                  "AHC − " + ", ".join(f"{display(n)} {d.text(digits=1)}" for n, d in ahc_minus.items()), between, runs)]
 
 
 def models_similar(model_1: Condition, model_2: Condition) -> Claim | None:
@@ -305,29 +382,27 @@ def models_similar(model_1: Condition, model_2: Condition) -> Claim | None:
     common = sorted(set(model_1.levels()) & set(model_2.levels()) - {0.0})
     if not names or not common:
         return None
-    worst, one_sided = 1.0, []
+    c = joint_level(2)
+    parts, apart, open_cells = [], [], 0
     for n in names:
         for level in common:
-            a, b = model_1.median(n, level), model_2.median(n, level)
-            if a is None or b is None or (a.censored and b.censored):
+            if not model_1.results(n, level) or not model_2.results(n, level):
                 continue
-            if a.censored or b.censored:
-                one_sided.append(f"{display(n)} {level:.1%}")
-            else:
-                worst = max(worst, a.high / b.low, b.high / a.low)
-    measured = f"largest factor between the models' medians where both are known: {worst:.3g}x"
-    if TOP_LEVEL in common:
-        learn = {label: sum(not c.median(n, TOP_LEVEL).censored for n in names)
-                 for label, c in (("model 1", model_1), ("model 2", model_2))}
-        measured = (f"learners whose median is known at 8 %: model 1 {learn['model 1']}/{len(names)}, model 2 "
-                    f"{learn['model 2']}/{len(names)}; {measured}")
-    if one_sided:
-        measured += (f"; median censored in one model only: {len(one_sided)} (learner, level) cells "
-                     f"({', '.join(one_sided[:6])}{', ...' if len(one_sided) > 6 else ''})")
-    verdict = (AGREES if worst <= SIMILAR_MODELS_FACTOR and not one_sided
-               else PARTLY if worst <= 10 and len(one_sided) <= len(names) else NOT_REPRODUCED)
+            r = product_interval([_median(model_1, n, level, c)], [_median(model_2, n, level, c)])
+            verdict = judge(r, above=1 / SIMILAR_MODELS_FACTOR, below=SIMILAR_MODELS_FACTOR)
+            parts.append(verdict)
+            if verdict.verdict == DISAGREES:
+                apart.append(f"{display(n)} {level:.1%} {_times(r)}")
+            elif verdict.verdict != AGREES:
+                open_cells += 1
+    agree = sum(p.verdict == AGREES for p in parts)
+    measured = (f"model 1 / model 2 median per (learner, level), {len(parts)} cells: {agree} within 3x, "
+                f"{len(apart)} outside, {open_cells} not separable or open"
+                + (f"; outside: {', '.join(apart[:6])}{', ...' if len(apart) > 6 else ''}" if apart else ""))
     label = model_1.label.replace(", model 1", "")
-    return Claim("(5) the two noise models give similar results (medians within 3x)", f"{label}, model 1 vs 2", measured, verdict)
+    runs = _runs(model_1, names, common) | _runs(model_2, names, common)
+    return Claim("(5) the two noise models give similar results (every median within 3x at every common level)",
+                 f"{label}, model 1 vs 2", measured, combine(parts), runs)
 
 
 def claims_of(condition: Condition) -> list[Claim]:

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import math
 from collections import Counter
 from pathlib import Path
 from typing import Any
@@ -13,7 +12,6 @@ import numpy as np
 from benchmarks.cartpole import protocol
 from benchmarks.cartpole.analysis import censored_median
 from benchmarks.cartpole.claims import (
-    AGREES,
     Claim,
     Condition,
     claims_of,
@@ -26,6 +24,8 @@ from benchmarks.cartpole.exploration_rule import choice_stability
 from benchmarks.cartpole.figures import write_figure
 from benchmarks.common.markdown import markdown_table
 from benchmarks.common.stats import format_ci
+from benchmarks.common.worker_time import worker_seconds
+from benchmarks.common.verdicts import evidence_key, tally, tally_text
 from sb3_traces.sweep import ResultsFile
 
 CENSORED = (
@@ -111,7 +111,22 @@ def claims(primary, variants, chosen) -> list[Claim]:
             for t in protocol.CLAIM_TEMPERATURES:
                 found += _with_runs(temperature_claims(merged[key], (t,)), merged[key].at(
                     {n: t for n in protocol.BOLTZMANN_LEARNERS}))
-    return found
+    return judged_once(found)
+
+
+def judged_once(found: list[Claim]) -> list[Claim]:
+    """Each claim once per set of runs: a row whose runs are all in an earlier row of the same claim
+    is left out (at 0 % the two noise models run the same runs, and so do the readings: no noise)."""
+    kept: list[Claim] = []
+    for claim in found:
+        if not any(k.claim == claim.claim and claim.runs <= k.runs for k in kept):
+            kept.append(claim)
+    return kept
+
+
+def claims_tally(found: list[Claim]) -> str:
+    """The verdicts counted once per distinct (claim, runs) pair (``verdicts.tally``)."""
+    return tally_text(tally((c.claim, evidence_key(sorted(c.runs)), c.verdict) for c in found))
 
 
 def learner_names(records) -> list[str]:
@@ -133,7 +148,7 @@ def condition_tables(condition: Condition, names: list[str]) -> list[str]:
                 row_r.append("-")
                 continue
             row_t.append(censored_median(results).text())
-            row_r.append(format_ci([r["robustness"] for r in results], 1))
+            row_r.append(format_ci([r["robustness"] for r in results], 1, within=(0, protocol.RESTARTS)))
             caps.update(r["stopped_by"] for r in results if r["censored"])
         times.append(row_t)
         robust.append(row_r)
@@ -195,7 +210,7 @@ def deep_section(deep: list[dict[str, Any]]) -> list[str]:
                 elif metric == "trials":
                     row.append(censored_median(results).text(interval=False))
                 else:
-                    row.append(format_ci([x["robustness"] for x in results], 1))
+                    row.append(format_ci([x["robustness"] for x in results], 1, within=(0, protocol.RESTARTS)))
             rows.append(row)
     caps = deep[0]["key"]["settings"]
     return ["## SB3's deep baselines (an earlier protocol, kept and labelled)", "",
@@ -266,10 +281,6 @@ def continuation_text(scale: str) -> str:
             f"median's trials continued to {continuation['max_steps']:,} steps")
 
 
-def worker_hours(records) -> float:
-    return sum(r["elapsed_s"] for r in records) / 3600
-
-
 def superseded(out: Path, *groups) -> list[dict[str, Any]]:
     """The first legs of the continued runs among ``groups``, read from ``out``'s results files: the
     continuations replace them in every table (and re-ran them from step 0), but they were run."""
@@ -315,8 +326,8 @@ def write_report(scale: str, out: Path, tuning, primary, variants, deep) -> str:
         f"# Noisy pole-and-cart ({scale} scale)",
         "",
         f"{len(primary):,} primary runs (the literal reading, both noise models, {runs_per_cell(*primary_c)} seeds per cell) and "
-        f"{len(variants):,} variant runs; {worker_hours([*tuning, *primary, *variants, *first_legs]):.2f} worker-hours "
-        f"(wall time per run on a shared 2-core machine; {worker_hours(first_legs):.2f} of them the first legs of the "
+        f"{len(variants):,} variant runs; {worker_seconds([*tuning, *primary, *variants, *first_legs]) / 3600:.2f} worker-hours "
+        f"(wall time per run on a shared 2-core machine; {worker_seconds(first_legs) / 3600:.2f} of them the first legs of the "
         f"{len(first_legs)} continued runs). Caps: {caps['max_trials']:,} trials or {caps['max_steps']:,} steps, "
         f"whichever first (recorded per run as `stopped_by`){continuation_text(scale)}. Criterion: one trial of {protocol.CRITERION:,} steps. "
         f"Learning trials start from uniform random states in ±0.05 per variable (ours: the paper does not say); the "
@@ -337,7 +348,9 @@ def write_report(scale: str, out: Path, tuning, primary, variants, deep) -> str:
         "## The paper's claims, per reading, model and temperature",
         "",
         "Thresholds (ours, since the claims are qualitative): `benchmarks/cartpole/claims.py`. "
-        f"{sum(c.verdict == AGREES for c in found)} of {len(found)} rows agree.",
+        f"Verdicts by the one rule (docs/experiments.md): {claims_tally(found)}. A claim is judged once "
+        "per set of runs: at 0 % the noise models and readings share their runs, so claim (2) has one row "
+        "per start state.",
         "",
         markdown_table(["claim", "reading, model", "measured", "verdict"], [c.row() for c in found]),
         "",

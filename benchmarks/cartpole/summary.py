@@ -1,14 +1,16 @@
-"""Experiment 1's section of REPORT.md: the headline table of the primary grid, the full claims
-table, and the rows of REPORT.md's claims table."""
+"""Experiment 1's section of REPORT.md: the headline table of the primary grid, the count of every
+claim row's verdicts (the rows themselves are in the experiment's report), and the rows of REPORT.md's
+claims table."""
 
 from __future__ import annotations
 
 from typing import Any
 
 from benchmarks.cartpole import report as cartpole_report
-from benchmarks.cartpole.protocol import HEADLINE_LEVELS, choose
+from benchmarks.cartpole.protocol import HEADLINE_LEVELS, RESTARTS, choose
 from benchmarks.common.markdown import markdown_table
 from benchmarks.common.stats import format_ci
+from benchmarks.common.verdicts import evidence_key
 
 
 def summary(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
@@ -25,7 +27,7 @@ def summary(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
         shown = [level for level in HEADLINE_LEVELS if level in condition.levels()]
         for name in names:
             medians = [condition.median(name, level) for level in shown]
-            robust = [format_ci(condition.robustness(name, [level]), 1) for level in (shown[0], shown[-1])]
+            robust = [format_ci(condition.robustness(name, [level]), 1, within=(0, RESTARTS)) for level in (shown[0], shown[-1])]
             rows.append([condition.label, cartpole_report.display(name),
                          *[m.text(interval=False) if m else "-" for m in medians], *robust])
         header_levels = shown
@@ -50,13 +52,15 @@ def summary(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
         "",
         "![robustness](cartpole/robustness.png)",
         "",
-        "### The paper's claims, per reading, model and temperature",
-        "",
-        "Thresholds (ours; the claims are qualitative) in `benchmarks/cartpole/claims.py`.",
-        "",
-        markdown_table(["claim", "reading, model", "measured", "verdict"], [c.row() for c in found]),
-        "",
     ]
     headline = [c for c in found if c.condition.startswith("literal") and "T =" not in c.condition
                 and "zero start" not in c.condition or c.claim.startswith("(1) at 8 %")]
-    return lines, [[f"Cart-pole ({c.condition}): {c.claim}", c.measured, c.verdict] for c in headline]
+    lines += [
+        f"The claims table above holds the primary grid's rows and each reading's orders-of-magnitude row; every "
+        f"claim row, per reading, model, start and temperature, is in [cartpole/report.md](cartpole/report.md) "
+        f"(thresholds, ours since the claims are qualitative: `benchmarks/cartpole/claims.py`). Over all "
+        f"{len(found)} rows: {cartpole_report.claims_tally(found)}.",
+        "",
+    ]
+    return lines, [[f"Cart-pole ({c.condition}): {c.claim}", c.measured, str(c.outcome), evidence_key(sorted(c.runs))]
+                   for c in headline]

@@ -5,14 +5,14 @@ each run's measures against the references and the "comparable" threshold
 (``hexapod_criteria``), and the paper's three hexapod claims judged in every cell of the grid:
 
 1. **C-Trace learns faster than 1-step QL**: on-line forward mickeys per 100 steps over the
-   first 10,000 steps (the paper's "first hour", its figure 5), Welch 95 % interval of
-   C-Trace - QL: agrees / no clear difference / disagrees.
+   first 10,000 steps (the paper's "first hour", its figure 5), C-Trace - QL claimed above 0;
 2. **C-Trace converges to a policy comparable to the hand-crafted gait in about 5,000 steps**:
-   agrees if at least half of the runs are comparable by step 7,500 (5,000 + 50 %); "later" if at
-   least half are by the end of the run; else not reproduced.
-3. **1-step QL is much less successful**: on-line over the whole run, C-Trace - QL; agrees if the
-   interval excludes 0 and the difference is at least 10 % of the gait ("much"); "less, not
-   much" if it excludes 0 but is smaller; otherwise no clear difference / disagrees.
+   the share of runs comparable by step 7,500 (5,000 + 50 %) claimed at least one half;
+3. **1-step QL is much less successful**: on-line over the whole run, C-Trace - QL claimed above
+   10 % of the gait ("much").
+
+Each verdict is the one rule's (``benchmarks/common/verdicts.py``) on the 95 % interval of that
+quantity: Welch's for the differences, Wilson's for the share.
 """
 
 from __future__ import annotations
@@ -24,7 +24,8 @@ from typing import Any
 import numpy as np
 
 from benchmarks.common.deep_baselines import DEEP_ALGOS
-from benchmarks.common.stats import difference_ci, verdict
+from benchmarks.common.stats import proportion_ci
+from benchmarks.common.verdicts import Interval, difference_interval, judge
 from benchmarks.hexapod.criteria import COMPARABLE_SHARE, comparable_step, first_greedy_step, first_held_step
 from benchmarks.hexapod.rule import Setting, setting_of
 from sb3_traces.sweep.grid import canonical_json
@@ -148,41 +149,41 @@ def run_groups(stages: dict[str, list[dict[str, Any]]], variants: dict[str, dict
     return groups
 
 
-def _difference_verdict(a: list[float], b: list[float]) -> tuple[float, float, str]:
-    difference, half = difference_ci(a, b)
-    return difference, half, verdict(difference, half)
+def _difference(a: list[float], b: list[float]) -> Interval:
+    return difference_interval(a, b)
 
 
 @dataclass
 class CellClaims:
-    """The three claims in one cell (C-Trace and QL at the same setting, or each at its own)."""
+    """The three claims in one cell (C-Trace and QL at the same setting, or each at its own), each
+    with its verdict by the one rule (``benchmarks/common/verdicts.py``).
 
-    faster: tuple[float, float, str]
+    :param faster: C-Trace − QL, on-line over the first 10,000 steps (claimed above 0)
+    :param comparable: "k/n by 7,500"; the share's Wilson interval is claimed above one half
+    :param less_successful: C-Trace − QL, on-line over the whole run (claimed above ``MUCH`` of the gait)
+    """
+
+    faster: Interval
     faster_verdict: str
     comparable: str
     comparable_verdict: str
-    less_successful: tuple[float, float, str]
+    less_successful: Interval
     less_verdict: str
 
 
 def comparable_verdict(steps: list[int | None]) -> str:
-    """Claim 2 from the runs' comparable steps (None: never comparable)."""
+    """Claim 2 from the runs' comparable steps (None: never comparable): the share comparable by
+    7,500 steps (about 5,000) is at least one half, by its Wilson 95 % interval."""
     by_7500 = sum(s is not None and s <= ABOUT_5000 for s in steps)
-    by_end = sum(s is not None for s in steps)
-    if 2 * by_7500 >= len(steps):
-        return "agrees"
-    return "later" if 2 * by_end >= len(steps) else "not reproduced"
+    low, high = proportion_ci(by_7500, len(steps))
+    return judge(Interval(by_7500 / len(steps), low, high), above=0.5).verdict
 
 
 def judge_cell(ctrace: list[RunMeasures], qlearning: list[RunMeasures], gait: float) -> CellClaims:
     """The three claims of the module docstring for one pair of cells."""
-    faster = _difference_verdict([m.first_hour for m in ctrace], [m.first_hour for m in qlearning])
+    faster = _difference([m.first_hour for m in ctrace], [m.first_hour for m in qlearning])
     steps = [m.comparable for m in ctrace]
-    less = _difference_verdict([m.online for m in ctrace], [m.online for m in qlearning])
-    if less[2] == "higher":
-        less_verdict = "agrees" if less[0] >= MUCH * gait else "less, not much"
-    else:
-        less_verdict = {"lower": "disagrees (QL better)"}.get(less[2], "no clear difference")
+    less = _difference([m.online for m in ctrace], [m.online for m in qlearning])
     by_7500 = sum(s is not None and s <= ABOUT_5000 for s in steps)
-    return CellClaims(faster, {"higher": "agrees", "lower": "disagrees (QL faster)"}.get(faster[2], "no clear difference"),
-                      f"{by_7500}/{len(steps)} by 7,500", comparable_verdict(steps), less, less_verdict)
+    return CellClaims(faster, judge(faster, above=0.0).verdict, f"{by_7500}/{len(steps)} by 7,500",
+                      comparable_verdict(steps), less, judge(less, above=MUCH * gait).verdict)

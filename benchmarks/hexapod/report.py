@@ -9,6 +9,7 @@ import numpy as np
 
 from benchmarks.common.markdown import markdown_table
 from benchmarks.common.stats import format_ci
+from benchmarks.common.verdicts import DISAGREES
 from benchmarks.hexapod.analysis import (
     ABOUT_5000,
     LEARNERS,
@@ -36,6 +37,11 @@ STYLES = {
     "qlearning": {"color": "tab:red", "linestyle": "-.", "linewidth": 1.0},
     "matched": {"color": "tab:purple", "linestyle": "-.", "linewidth": 1.0},
 }
+
+
+#: what a setting's symbols mean, wherever a report shows one
+SETTING_SYMBOLS = (f"m the initial Q as a multiple of r / (1 - γ), r = {REWARD_UNIT:g} mickeys the gait's reward per "
+                   "step; T the Boltzmann temperature in mickeys; γ the discount")
 
 
 def setting_text(setting: Setting) -> str:
@@ -109,15 +115,14 @@ def claims_rows(groups, by_variant, rules) -> list[list[str]]:
             ctrace, qlearning = _measures(ctrace_group, by_variant), _measures(qlearning_group, by_variant)
             gait = by_variant[env_label(ctrace_group[0])].gait
             claims, reverse = judge_cell(ctrace, qlearning, gait), judge_cell(qlearning, ctrace, gait)
-            (d, h, _), (dl, hl, _) = claims.faster, claims.less_successful
+            faster, less = claims.faster, claims.less_successful
             where = f"{title}, {protocol}"
             rows += [
-                [where, "C-Trace learns faster than QL (on-line, first 10,000 steps)", f"{d:+,.0f} ± {h:,.0f}",
-                 claims.faster_verdict],
+                [where, "C-Trace learns faster than QL (on-line, first 10,000 steps)", _signed(faster), claims.faster_verdict],
                 [where, f"C-Trace comparable to the gait in about 5,000 steps (half the runs by {ABOUT_5000:,})",
                  f"C-Trace {claims.comparable}; QL {reverse.comparable}", claims.comparable_verdict],
                 [where, f"QL much less successful (on-line, whole run; much = {MUCH:.0%} of the gait)",
-                 f"{dl:+,.0f} ± {hl:,.0f}", claims.less_verdict],
+                 f"{_signed(less)}; 10 % of the gait {MUCH * gait:,.0f}", claims.less_verdict],
             ]
     return rows
 
@@ -128,6 +133,11 @@ CLAIMS = ("faster", "5,000", "much less")
 def grid_settings_run(grid_cells) -> list[Setting]:
     """The grid's settings run with both learners, in (q_init multiple, T, gamma) order."""
     return sorted({s for (_, s) in grid_cells if all((n, s) in grid_cells for n in LEARNERS)})
+
+
+def _signed(interval) -> str:
+    """``"+1,159 [454 to 1,864]"``: a difference of forward mickeys and its 95 % interval."""
+    return f"{interval.estimate:+,.0f} [{interval.low:+,.0f} to {interval.high:+,.0f}]"
 
 
 def sensitivity(grid_cells, by_variant, variant: str = "{}") -> tuple[list[list[str]], dict[str, dict[str, list[int]]]]:
@@ -143,23 +153,23 @@ def sensitivity(grid_cells, by_variant, variant: str = "{}") -> tuple[list[list[
         rows.append([f"{m:g}", f"{q_init_for(m, g):,.0f}", f"{t:g} ({t / REWARD_UNIT:.2g})", f"{g:g}",
                      f"{np.mean([x.online for x in ctrace]):,.0f} / {np.mean([x.greedy_final for x in ctrace]):,.0f}",
                      f"{np.mean([x.online for x in qlearning]):,.0f} / {np.mean([x.greedy_final for x in qlearning]):,.0f}",
-                     f"{claims.faster[0]:+,.0f} ± {claims.faster[1]:,.0f}: {claims.faster_verdict}",
+                     f"{_signed(claims.faster)}: {claims.faster_verdict}",
                      f"{claims.comparable.split()[0]} / {reverse.comparable.split()[0]}: {claims.comparable_verdict}",
-                     f"{claims.less_successful[0]:+,.0f}: {claims.less_verdict}"])
+                     f"{claims.less_successful.estimate:+,.0f}: {claims.less_verdict}"])
         for label in (f"m = {m:g}", f"T = {t:g}", f"γ = {g:g}", "all"):
             for claim, outcome in zip(CLAIMS, (claims.faster_verdict, claims.comparable_verdict,
                                                claims.less_verdict)):
                 cell = counts.setdefault(label, {}).setdefault(claim, [0, 0, 0])
                 cell[0] += outcome == "agrees"
-                cell[1] += outcome.startswith("disagrees")
+                cell[1] += outcome == DISAGREES
                 cell[2] += 1
     return rows, counts
 
 
 SENSITIVITY_HEADER = ["m", "q_init", "T (/ 62)", "γ", "C-Trace", "QL", "faster (first 10,000)", "comparable by 7,500",
                       "much less (whole run)"]
-COUNT_HEADER = ["axis value", "C-Trace faster (agrees / reversed / cells)", "about 5,000 steps (agrees / cells)",
-                "QL much less successful (agrees / reversed / cells)"]
+COUNT_HEADER = ["axis value", "C-Trace faster (agrees / disagrees / cells)", "about 5,000 steps (agrees / cells)",
+                "QL much less successful (agrees / disagrees / cells)"]
 
 
 def variant_sensitivity_lines(groups, by_variant) -> list[str]:
@@ -357,7 +367,9 @@ def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dic
         f"{', '.join(f'{t:g}' for t in config['temperatures'])}; γ in {', '.join(f'{g:g}' for g in config['gammas'])}. "
         "Score: the mean on-line forward mickeys per 100 steps over the whole run on the tuning seeds. "
         "**Per-learner rule** (the project's): each learner its best cell. **Shared rule**: the one cell with the best "
-        "worst-case share of each learner's own best.",
+        "worst-case share of each learner's own best. "
+        f"A setting reads \"m 1 (q_init 620), T 10 (0.16 r), γ 0.9\": {SETTING_SYMBOLS}; q_init is the initial Q "
+        "itself, (0.16 r) is T as a multiple of r.",
         "",
         f"- Per-learner: C-Trace {setting_text(rules['per_learner']['ctrace'])}; QL "
         f"{setting_text(rules['per_learner']['qlearning'])}.",
@@ -385,7 +397,7 @@ def write_report(records: list[dict[str, Any]], rules: dict[str, Any], best: dic
         "",
         markdown_table(SENSITIVITY_HEADER, sensitivity_table),
         "",
-        "Cells where each claim agrees (and, for the comparisons, where it is reversed: QL better), by the value of "
+        "Cells where each claim agrees (and, for the comparisons, where it disagrees), by the value of "
         "one axis over the other two:",
         "",
         markdown_table(COUNT_HEADER, count_rows(counts)),
@@ -470,7 +482,8 @@ def summary(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
         f"the best box policy found {references.best_box or float('nan'):,.0f}, random actions {references.random:,.0f}. "
         f"Comparable = greedy >= {COMPARABLE_SHARE:.0%} of the gait and on-line >= {COMPARABLE_SHARE:.0%} of the gait "
         "under the same exploration over 1,000 steps. Rule, references, every cell, the non-Markov measure and the "
-        "SB3 baselines (kept): [hexapod/report.md](hexapod/report.md).",
+        "SB3 baselines (kept): [hexapod/report.md](hexapod/report.md). "
+        f"Settings read \"m 1, T 10, γ 0.9\": {SETTING_SYMBOLS}.",
         "",
         markdown_table(RESULT_HEADER, rule_rows(groups, by_variant, rules)),
         "",
@@ -478,13 +491,13 @@ def summary(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
         "",
     ]
     judged = claims_rows({"continuing": groups["continuing"]}, by_variant, rules)
-    spread = [f"agrees in {every['faster'][0]}/{every['faster'][2]} grid cells, reversed in {every['faster'][1]}",
+    spread = [f"agrees in {every['faster'][0]}/{every['faster'][2]} grid cells, disagrees in {every['faster'][1]}",
               f"agrees in {every['5,000'][0]}/{every['5,000'][2]} grid cells",
-              f"agrees in {every['much less'][0]}/{every['much less'][2]} grid cells, reversed in "
+              f"agrees in {every['much less'][0]}/{every['much less'][2]} grid cells, disagrees in "
               f"{every['much less'][1]}"]
     claims = []
     for index, (where, text, measured, outcome) in enumerate(judged):
         setting = where.rsplit(",", 1)[0]
         extra = f"; {spread[index]}" if setting == "rule" else ""
-        claims.append([f"Hexapod ({setting} settings): {text}", measured + extra, outcome])
+        claims.append([f"Hexapod ({setting} settings): {text}", measured + extra, outcome, f"hexapod {where}"])
     return lines, claims

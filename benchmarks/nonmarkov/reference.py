@@ -30,6 +30,9 @@ from sb3_traces.envs.nonmarkov import A, B, C, D, REWARDS
 
 STARTS = (A, B)
 
+#: the lowest and highest payoff one trial can have (a mean payoff cannot leave it)
+PAYOFF_RANGE = (float(REWARDS.min()), float(REWARDS.max()))
+
 
 def _next_state(action: int) -> int:
     return C if action == 0 else D

@@ -10,7 +10,7 @@ import numpy as np
 from benchmarks.common.markdown import markdown_table
 from benchmarks.common.stats import format_ci, mean_ci
 from benchmarks.nonmarkov.protocol import GAMMA, TEMPERATURE, TRIAL_STEPS, BLOCK
-from benchmarks.nonmarkov.reference import reference_points
+from benchmarks.nonmarkov.reference import PAYOFF_RANGE, reference_points
 
 
 def write_figure(records: list[dict[str, Any]], references: dict[str, float], path: Path) -> None:
@@ -45,7 +45,8 @@ def write_report(records: list[dict[str, Any]], missing: list[str], scale: str, 
     seeds = sorted({r["key"]["seed"] for r in records})
     by = {(r["key"]["algorithm"], r["key"]["seed"]): r["result"] for r in records}
     rows = [[seed, *[f"{by[(n, seed)]['mean_payoff']:.3f}" for n in names]] for seed in seeds]
-    rows.append(["**mean ± 95 % CI**", *[format_ci([by[(n, s)]["mean_payoff"] for s in seeds]) for n in names]])
+    rows.append(["**mean ± 95 % CI**", *[format_ci([by[(n, s)]["mean_payoff"] for s in seeds], within=PAYOFF_RANGE)
+                                         for n in names]])
     greedy = [["greedy payoff at the end (mean)", *[f"{np.mean([by[(n, s)]['greedy_payoff'] for s in seeds]):.2f}" for n in names]]]
     optimal_share = [["runs ending on the optimal policy",
                       *[f"{sum(by[(n, s)]['greedy_payoff'] == references['optimal'] for s in seeds)}/{len(seeds)}" for n in names]]]

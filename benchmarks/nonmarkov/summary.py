@@ -5,9 +5,10 @@ from __future__ import annotations
 from typing import Any
 
 from benchmarks.common.markdown import markdown_table
-from benchmarks.common.stats import difference_ci, format_ci, verdict
+from benchmarks.common.stats import format_ci
+from benchmarks.common.verdicts import difference_interval, judge
 from benchmarks.nonmarkov.protocol import GAMMA, TEMPERATURE
-from benchmarks.nonmarkov.reference import reference_points
+from benchmarks.nonmarkov.reference import PAYOFF_RANGE, reference_points
 
 
 def _by_algorithm(records: list[dict[str, Any]], metric) -> dict[str, list[float]]:
@@ -17,17 +18,14 @@ def _by_algorithm(records: list[dict[str, Any]], metric) -> dict[str, list[float
     return grouped
 
 
-def _comparison(claim: str, values: dict[str, list[float]], a: str, b: str, unit: str, digits: int = 3,
-                lower_is_better: bool = False) -> list[str]:
-    """One row of the claims table: the claim "a is better than b" against Welch's interval."""
+def _comparison(claim: str, values: dict[str, list[float]], a: str, b: str, unit: str, digits: int = 3) -> list[str]:
+    """One row of the claims table: the claim "a scores higher than b", judged on Welch's interval of
+    the difference by the one rule."""
     if a not in values or b not in values:
-        return [claim, f"not measured ({a} or {b} missing)", "-"]
-    difference, half = difference_ci(values[a], values[b])
-    measured = f"{a} − {b} = {difference:.{digits}f} ± {half:.{digits}f} {unit}"
-    outcome = verdict(difference, half)
-    better, worse = ("lower", "higher") if lower_is_better else ("higher", "lower")
-    label = {better: "agrees", worse: "disagrees (the other way round)"}.get(outcome, "no clear difference")
-    return [claim, measured, label]
+        return [claim, f"not measured ({a} or {b} missing)", "cannot be judged (not run)", f"nonmarkov {a} {b}"]
+    difference = difference_interval(values[a], values[b])
+    return [claim, f"{a} − {b} = {difference.text(digits=digits)} {unit}", str(judge(difference, above=0.0)),
+            f"nonmarkov {a} {b}"]
 
 
 def summary(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
@@ -36,7 +34,7 @@ def summary(records: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
     refs = reference_points(TEMPERATURE, GAMMA)
     trials = records[0]["key"]["settings"]["trials"]
     seeds = sorted({r["key"]["seed"] for r in records})
-    rows = [[n, format_ci(v), f"{int(sum(optimal[n]))}/{len(v)}"] for n, v in payoff.items()]
+    rows = [[n, format_ci(v, within=PAYOFF_RANGE), f"{int(sum(optimal[n]))}/{len(v)}"] for n, v in payoff.items()]
     lines = [
         "## 2. Non-Markov decision problem (the paper's Table 1)",
         "",

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from benchmarks.common.verdicts import Interval, Verdict, judge
 from benchmarks.study4.analysis import BOOTSTRAP, CONFIDENCE, CTRACE, TOLERANCE, DomainSummary, verdicts
 from benchmarks.study4.domains import DOMAINS, GAMMA
 from benchmarks.study4.grid import Scale
@@ -120,26 +121,33 @@ def _domain_section(s: DomainSummary) -> list[str]:
     return lines + [""]
 
 
+def claim_verdicts(s: DomainSummary) -> dict[str, Verdict]:
+    """The paper's two claims for one domain, judged by the one rule (``benchmarks/common/verdicts.py``)
+    on the bootstrap intervals: "similar learning rates" = ΔPeak within ``TOLERANCE`` of the range R
+    (on the chain the claim is the reverse: TD(λ) faster by more than that, ΔPeak below -TOLERANCE R);
+    "much lower sensitivity for C-Trace" = ΔL below -``TOLERANCE``."""
+    tolerance = TOLERANCE * s.value_range
+    peak = Interval(s.peak_difference, *s.peak_difference_ci)
+    speed = (judge(peak, below=-tolerance) if s.domain.name == "chain"
+             else judge(peak, above=-tolerance, below=tolerance))
+    sensitivity = judge(Interval(s.sensitivity_difference, *s.sensitivity_difference_ci), below=-TOLERANCE)
+    return {"speed": speed, "sensitivity": sensitivity}
+
+
 def _findings(summaries: dict[str, DomainSummary]) -> list[str]:
     lines = []
     for s in summaries.values():
-        v = verdicts(s)
-        control = s.domain.name != "chain"
-        if control:
-            speed_claim = "similar learning rates" + (" — holds" if v["speed"] == "similar" else f" — does not hold ({v['speed']})")
-        else:
-            speed_claim = "TD(λ) learned markedly faster" + (
-                " — holds" if v["speed"].endswith("faster") and not v["speed"].startswith("C-Trace")
-                else f" — does not hold ({v['speed']})")
-        sens = "much lower sensitivity for C-Trace" + {
-            "C-Trace much less sensitive": " — holds",
-            "C-Trace less sensitive": f" — partly: lower, but ΔL = {s.sensitivity_difference:+.3f} is under "
-                                      f"{TOLERANCE:g} of the range per step size",
-        }.get(v["sensitivity"], f" — does not hold ({v['sensitivity']})")
-        if v["sensitivity"].startswith("C-Trace") and s.variants[CTRACE].near_best_share == 0.0:
-            sens += (f"; note that no C-Trace step size comes within {TOLERANCE:.0%} of R of the best cell, so its "
+        judged, measured = claim_verdicts(s), verdicts(s)
+        speed = "TD(λ) learned markedly faster" if s.domain.name == "chain" else "similar learning rates"
+        speed += f" — {judged['speed'].verdict} (measured: {measured['speed']}, ΔPeak {_number(s.peak_difference)} " \
+                 f"{_interval(*s.peak_difference_ci)}, {TOLERANCE:g} R = {_number(TOLERANCE * s.value_range)})"
+        sens = (f"much lower sensitivity for C-Trace — {judged['sensitivity'].verdict} (measured: "
+                f"{measured['sensitivity']}, ΔL {s.sensitivity_difference:+.3f} {_interval(*s.sensitivity_difference_ci, 2)} "
+                f"against -{TOLERANCE:g})")
+        if s.sensitivity_difference < 0 and s.variants[CTRACE].near_best_share == 0.0:
+            sens += (f"; no C-Trace step size comes within {TOLERANCE:.0%} of R of the best cell, so its "
                      "flatness is partly uniform weakness")
-        lines.append(f"- **{s.domain.title}**: {speed_claim}; {sens}.")
+        lines.append(f"- **{s.domain.title}**: {speed}; {sens}.")
     return lines
 
 
@@ -168,7 +176,7 @@ def write_report(
         "",
         *_summary_table(summaries),
         "",
-        "## The paper's summary, claim by claim (verdicts from the intervals above)",
+        "## The paper's summary, claim by claim (verdicts by the one rule on the intervals above)",
         "",
         *_findings(summaries),
         "",

@@ -10,6 +10,9 @@ def summary(report: Path, out: Path) -> list[str]:
     text = report.read_text()
     start = text.find("| domain |")
     table = text[start:text.find("\n\n", start)] if start >= 0 else ""
+    # the claim-by-claim findings, with their caveats (e.g. a flat curve that is uniformly weak)
+    heading = text.find("## The paper's summary, claim by claim")
+    findings = text[text.find("\n\n", heading) + 2:text.find("\n\n## ", heading)].strip() if heading >= 0 else ""
     link = report.relative_to(out).as_posix()
     return [
         "## 4. The conclusion's study: C-Trace against SARSA(lambda), step-size sensitivity",
@@ -18,6 +21,7 @@ def summary(report: Path, out: Path) -> list[str]:
         "",
         table,
         "",
+        *([findings, ""] if findings else []),
         f"![score against step size]({report.parent.relative_to(out).as_posix()}/step_size_sensitivity.png)",
         "",
     ]

@@ -65,18 +65,19 @@ def _measures(online, first_hour=None, comparable=None):
 
 
 def test_claim_verdicts():
-    assert comparable_verdict([5_000, 7_500, None, None]) == "agrees"  # half by 7,500
-    assert comparable_verdict([5_000, 9_000, 12_000, None]) == "later"
-    assert comparable_verdict([5_000, None, None, None]) == "not reproduced"
+    # the share comparable by 7,500 steps against one half, by its Wilson interval
+    assert comparable_verdict([5_000, 7_500, None, None]) == "not separable"  # 2 of 4: 15 %-85 %
+    assert comparable_verdict([5_000] * 10) == "agrees"  # 10 of 10: 72 %-100 %
+    assert comparable_verdict([None] * 9 + [5_000]) == "disagrees"  # 1 of 10: 2 %-40 %
     gait = 7_000.0
     much = judge_cell(_measures([5_000, 5_100, 4_900]), _measures([3_000, 3_100, 2_900]), gait)
     assert much.faster_verdict == "agrees" and much.less_verdict == "agrees"
     slight = judge_cell(_measures([5_000, 5_010, 4_990]), _measures([4_800, 4_810, 4_790]), gait)
-    assert slight.less_verdict == "less, not much"  # clear, but 200 < 10 % of the gait
+    assert slight.faster_verdict == "agrees" and slight.less_verdict == "disagrees"  # clear, but 200 < 700
     reversed_ = judge_cell(_measures([3_000, 3_100, 2_900]), _measures([5_000, 5_100, 4_900]), gait)
-    assert reversed_.faster_verdict.startswith("disagrees") and reversed_.less_verdict.startswith("disagrees")
+    assert reversed_.faster_verdict == reversed_.less_verdict == "disagrees"
     unclear = judge_cell(_measures([1_000, 9_000, 5_000]), _measures([5_000, 5_100, 4_900]), gait)
-    assert unclear.faster_verdict == unclear.less_verdict == "no clear difference"
+    assert unclear.faster_verdict == unclear.less_verdict == "not separable"
 
 
 # --- the rule ------------------------------------------------------------------------------------

@@ -208,6 +208,9 @@ def test_reproduce_quick_writes_the_summary(tmp_path):
     reproduce.main(["--scale", "quick", "--out", str(tmp_path), "--workers", "1", "--no-progress"])
     report = (tmp_path / "REPORT.md").read_text()
     assert all(f"## {n}." in report for n in (1, 2, 3, 4))
+    assert report.split("\n\n")[1].startswith("**Quick scale: a check that the pipeline runs, not evidence.**")
+    assert report.count("| claim | measured | verdict |") == 1 and "| claim | reading, model |" not in report
+    assert "m the initial Q as a multiple of r / (1 - γ)" in report  # the hexapod's settings, defined
     files = {path: path.read_bytes() for path in tmp_path.rglob("*.jsonl")}
 
     # --only with --report-only: nothing runs, the other experiments' records still make the summary

@@ -14,11 +14,15 @@ from benchmarks.common.verdicts import (
     DISAGREES,
     NOT_SEPARABLE,
     Interval,
+    combine,
     difference_interval,
     evidence_key,
+    joint_level,
     judge,
     mean_interval,
     median_interval,
+    product_interval,
+    quantile_interval,
     ratio_interval,
     tally,
     tally_text,
@@ -107,3 +111,37 @@ def test_tally_counts_each_claim_once_per_distinct_set_of_runs():
     assert tally_text(counts) == "1 of 3 distinct (claim, runs) pairs agree, 1 not separable, 1 cannot be judged"
     with pytest.raises(ValueError, match="two verdicts on the same runs"):
         tally([*rows, ("comparable at 0 %", evidence_key(other_runs), AGREES)])
+
+
+def test_a_claim_of_several_parts_agrees_only_when_every_part_agrees():
+    agree, split = judge(Interval(2.0, 1.5, 2.5), above=1.0), judge(Interval(1.0, 0.5, 1.5), above=1.0)
+    against, unknown = judge(Interval(0.5, 0.2, 0.8), above=1.0), judge(None, above=1.0)
+    assert combine([agree, agree]).verdict == AGREES
+    assert combine([agree, split]).verdict == NOT_SEPARABLE
+    assert combine([agree, split, unknown]).verdict == CANNOT_BE_JUDGED
+    assert combine([split, unknown, against]).verdict == DISAGREES
+    assert combine([]).verdict == CANNOT_BE_JUDGED
+
+
+def test_a_product_of_intervals_holds_jointly_and_keeps_open_ends_open():
+    assert joint_level(4) == pytest.approx(0.95 ** 0.25)
+    slow, fast = Interval(100.0, 50.0, 200.0), Interval(10.0, 5.0, 20.0)
+    ratio = product_interval([slow], [fast])
+    assert (ratio.estimate, ratio.low, ratio.high) == (10.0, 2.5, 40.0)
+    open_above = product_interval([Interval(100.0, 50.0, math.inf)], [fast])
+    assert (open_above.low, open_above.high) == (2.5, math.inf)
+    open_below = product_interval([fast], [Interval(100.0, 50.0, math.inf)])
+    assert (open_below.low, open_below.high) == (0.0, 0.4)
+    assert judge(product_interval([fast], [Interval(1.0, 0.0, math.inf)]), above=1.0).verdict == CANNOT_BE_JUDGED
+
+
+def test_quantile_interval_by_hand():
+    values = [float(v) for v in range(1, 21)]
+    # the median at 95 %: ranks 6 and 15 of 20, as median_interval
+    middle = quantile_interval(values, 0.5)
+    assert (middle.low, middle.high) == (median_interval(values).low, median_interval(values).high) == (6.0, 15.0)
+    # the upper quartile: P(Bin(20, 0.75) < l) <= 0.025 gives l = 11; P(B >= u) <= 0.025 gives u = 19
+    upper = quantile_interval(values, 0.75)
+    assert (upper.low, upper.high) == (11.0, 19.0)
+    assert quantile_interval(values, 0.75, [False] * 18 + [True, True]).high == math.inf
+    assert quantile_interval([1.0, 2.0, 3.0], 0.25).undecided == "too few seeds"

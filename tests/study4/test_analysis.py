@@ -106,3 +106,22 @@ def test_grid():
     with pytest.raises(ValueError, match="use one of"):
         get_scale("huge")
     assert get_scale("full") is SCALES["paper"]  # the paper scale's former name
+
+
+def test_the_papers_claims_by_the_one_rule():
+    from benchmarks.study4.report import claim_verdicts
+
+    # puddle: SARSA(λ=0) 50 better at its peak (range 350: tolerance 35), C-Trace's L 0.48 lower
+    table = {"ctrace": [-100.0, -100.0, -100.0], "0": [-300.0, -50.0, -300.0], "0.9": [-400.0] * 3}
+    s = summarise_domain(records("puddle", table), DOMAINS["puddle"], bootstrap=50)
+    judged = claim_verdicts(s)
+    assert judged["speed"].verdict == "disagrees"  # ΔPeak -50 [-50, -50]: outside ±35
+    assert judged["sensitivity"].verdict == "agrees"  # ΔL -0.48: below -0.1
+    # a lower L by less than 0.1 of the range is "less", not "much less": the claim disagrees
+    small = summarise_domain(records("puddle", {"ctrace": [-100.0, -90.0, -100.0], "0": [-92.0, -80.0, -92.0]}),
+                             DOMAINS["puddle"], bootstrap=20)
+    assert claim_verdicts(small)["sensitivity"].verdict == "disagrees"
+    # the chain's claim is the reverse: TD(λ) markedly faster; 0.01 of a range 0.4 is not markedly
+    chain = summarise_domain(records("chain", {"ctrace": [0.30, 0.11, 0.30], "0.5": [0.5, 0.10, 0.5]}),
+                             DOMAINS["chain"], bootstrap=20)
+    assert claim_verdicts(chain)["speed"].verdict == "disagrees"
