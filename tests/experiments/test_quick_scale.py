@@ -23,7 +23,7 @@ from benchmarks.hexapod import run as hexapod_run
 from benchmarks.hexapod.rollouts import WINDOW
 from benchmarks.nonmarkov import protocol as nonmarkov
 from benchmarks.nonmarkov import run as nonmarkov_run
-from benchmarks.nonmarkov.reference import deterministic, memoryless_payoff
+from benchmarks.nonmarkov.reference import PAYOFF_RANGE, deterministic, memoryless_payoff
 from sb3_traces.registry import ALGOS
 from sb3_traces.runner import cartpole_robustness, run_cartpole, run_nonmarkov
 
@@ -79,7 +79,8 @@ def test_nonmarkov_quick(tmp_path):
     for seed in seeds:
         assert _table_row(report, str(seed)) == [str(seed), *[f"{payoffs[(n, seed)]:.3f}" for n in names]]
     ci_row = _table_row(report, "**mean ± 95 % CI**")
-    assert ci_row[1:] == [format_ci([payoffs[(n, s)] for s in seeds]) for n in names]
+    # an interval past what a payoff can take (e.g. "0.485 ± 1.493" for a payoff in [-2, 1]) is clipped to it
+    assert ci_row[1:] == [format_ci([payoffs[(n, s)] for s in seeds], within=PAYOFF_RANGE) for n in names]
     assert nonmarkov_run.run("quick", tmp_path, SERIAL) == records  # resumed: nothing rerun
 
 
