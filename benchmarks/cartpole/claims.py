@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.cartpole.analysis import CensoredMedian, censored_median, lower_bounds, quartile_ratio
-from benchmarks.cartpole.protocol import BOLTZMANN_LEARNERS, OWN_EXPLORATION
+from benchmarks.cartpole.protocol import BOLTZMANN_LEARNERS, OWN_EXPLORATION, RESTARTS
 from benchmarks.common.verdicts import (
     AGREES,
     DISAGREES,
@@ -312,15 +312,27 @@ def ahc_sensitive(condition: Condition) -> Claim | None:
         return ", ".join(f"{sum(p.verdict == v for p in parts)} {v}" for v in (AGREES, DISAGREES, NOT_SEPARABLE)
                          if any(p.verdict == v for p in parts))
 
+    claim = "(3) AHC has good medians but is sensitive to initial conditions (widest spread over seeds)"
+    if not levels:
+        return Claim(claim, condition.label, "no level where every learner's median is known",
+                     judge(None, above=1.0, cannot="no level where every median is known"), _runs(condition, names, []))
     measured = (f"good medians, per level ({len(levels)}): {count(good)}; widest spread, per level: {count(wide)}. "
                 "Spread over seeds (upper / lower quartile, geometric mean over levels): "
                 + ", ".join(f"{display(n)} {typical[n]:.2g}" for n in names))
-    return Claim("(3) AHC has good medians but is sensitive to initial conditions (widest spread over seeds)",
-                 condition.label, measured, combine(good + wide), _runs(condition, names, levels))
+    return Claim(claim, condition.label, measured, combine(good + wide), _runs(condition, names, levels))
+
+
+def _robustness(values: list[float]) -> Interval:
+    """Mean robustness, its interval cut to the 0-20 a mean of restarts can take."""
+    return mean_interval(values).clipped(0.0, RESTARTS)
+
+
+def _robustness_difference(a: list[float], b: list[float]) -> Interval:
+    return difference_interval(a, b).clipped(-RESTARTS, RESTARTS)
 
 
 def _mean_text(values: list[float]) -> str:
-    return mean_interval(values).text(digits=1) if len(values) > 1 else f"{np.mean(values):.1f}"
+    return _robustness(values).text(digits=1) if len(values) > 1 else f"{np.mean(values):.1f}"
 
 
 def _nothing_learnt(condition: Condition, names, levels) -> bool:
@@ -338,7 +350,7 @@ def robustness_range(condition: Condition, where: str) -> Claim | None:
     values = {n: condition.robustness(n, levels) for n in SIMILAR_ROBUSTNESS}
     shown = "0-1 %" if where == "low noise" else "8 %"
     margin = SIMILAR_ROBUSTNESS_MARGIN
-    differences = {(a, b): difference_interval(values[a], values[b])
+    differences = {(a, b): _robustness_difference(values[a], values[b])
                    for i, a in enumerate(SIMILAR_ROBUSTNESS) for b in SIMILAR_ROBUSTNESS[i + 1:]}
     measured = (f"mean robustness (of 20) at {shown}: " + ", ".join(f"{display(n)} {_mean_text(v)}" for n, v in values.items())
                 + f"; paper {paper[0]}-{paper[1]}; differences: "
@@ -348,7 +360,7 @@ def robustness_range(condition: Condition, where: str) -> Claim | None:
     if _nothing_learnt(condition, SIMILAR_ROBUSTNESS, levels):
         return Claim(claim, condition.label, measured, judge(None, above=0.0, cannot="nothing learnt: every run censored"), runs)
     parts = [judge(d, above=-margin, below=margin) for d in differences.values()]
-    parts += [judge(mean_interval(v), above=paper[0], below=paper[1]) for v in values.values()]
+    parts += [judge(_robustness(v), above=paper[0], below=paper[1]) for v in values.values()]
     return Claim(claim, condition.label, measured, combine(parts), runs)
 
 
@@ -363,9 +375,9 @@ def boxes_least_robust(condition: Condition) -> list[Claim]:
     shown = f"mean robustness below 5 % ({len(levels)} levels): " + ", ".join(
         f"{display(n)} {_mean_text(v)}" for n, v in values.items())
     others = [n for n in PAPER_LEARNERS if n != PAPER_BOXES]
-    boxes_minus = {n: difference_interval(values[PAPER_BOXES], values[n]) for n in others}
+    boxes_minus = {n: _robustness_difference(values[PAPER_BOXES], values[n]) for n in others}
     least = combine([judge(d, below=0.0) for d in boxes_minus.values()])
-    ahc_minus = {n: difference_interval(values["ahc"], values[n]) for n in (PAPER_BOXES, *SIMILAR_ROBUSTNESS)}
+    ahc_minus = {n: _robustness_difference(values["ahc"], values[n]) for n in (PAPER_BOXES, *SIMILAR_ROBUSTNESS)}
     between = combine([judge(ahc_minus[PAPER_BOXES], above=0.0),
                        *[judge(ahc_minus[n], below=0.0) for n in SIMILAR_ROBUSTNESS]])
     runs = _runs(condition, PAPER_LEARNERS, levels)

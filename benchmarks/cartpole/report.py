@@ -24,8 +24,8 @@ from benchmarks.cartpole.exploration_rule import choice_stability
 from benchmarks.cartpole.figures import write_figure
 from benchmarks.common.markdown import markdown_table
 from benchmarks.common.stats import format_ci
-from benchmarks.common.worker_time import worker_seconds
 from benchmarks.common.verdicts import evidence_key, tally, tally_text
+from benchmarks.common.worker_time import worker_seconds
 from sb3_traces.sweep import ResultsFile
 
 CENSORED = (

@@ -30,7 +30,7 @@ cannot be judged when a part cannot (and none disagrees), else not separable.
 
 Counting: a claim judged on the same runs twice is one piece of evidence. :func:`evidence_key`
 names a set of runs by their results, and :func:`tally` counts verdicts per distinct set
-(``"2 of 5 distinct run sets agree"``), so that a table of rows sharing runs is not read as more
+(``"2 of 5 distinct (claim, runs) pairs agree, ..."``), so that a table of rows sharing runs is not read as more
 evidence than it holds.
 
 Use::
@@ -46,11 +46,11 @@ Only numpy and :mod:`benchmarks.common.stats` are imported.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
 import hashlib
 import json
 import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -91,6 +91,13 @@ class Interval:
         if self.undecided:
             return f"{show(self.estimate)}{unit} (no interval: {self.undecided})"
         return f"{show(self.estimate)}{unit} [{show(self.low)} to {show(self.high)}]"
+
+    def clipped(self, low: float, high: float) -> "Interval":
+        """The interval cut to ``[low, high]``, the range the quantity cannot leave (a share, a score
+        out of 20, a payoff): no value outside can be meant, and the cut interval still holds."""
+        if self.undecided:
+            return self
+        return Interval(self.estimate, max(self.low, low), min(self.high, high))
 
     @property
     def open_both_ends(self) -> bool:

@@ -23,7 +23,8 @@ def _comparison(claim: str, values: dict[str, list[float]], a: str, b: str, unit
     the difference by the one rule."""
     if a not in values or b not in values:
         return [claim, f"not measured ({a} or {b} missing)", "cannot be judged (not run)", f"nonmarkov {a} {b}"]
-    difference = difference_interval(values[a], values[b])
+    width = PAYOFF_RANGE[1] - PAYOFF_RANGE[0]  # a difference of two mean payoffs cannot leave ±width
+    difference = difference_interval(values[a], values[b]).clipped(-width, width)
     return [claim, f"{a} − {b} = {difference.text(digits=digits)} {unit}", str(judge(difference, above=0.0)),
             f"nonmarkov {a} {b}"]
 

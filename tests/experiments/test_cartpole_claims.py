@@ -140,3 +140,10 @@ def test_a_claim_is_counted_once_per_set_of_runs():
     rows = judged_once([comparable_at_zero(one), comparable_at_zero(two)])
     assert len(rows) == 1
     assert claims_tally(rows) == "1 of 1 distinct (claim, runs) pairs agree"
+
+
+def test_ahc_sensitivity_with_no_level_fully_known_cannot_be_judged():
+    trials = {n: {0.0: 100} for n in LEARNERS}
+    trials["ptrace"][0.0] = ("censored", 10**6)  # P-Trace's median unknown at the only level
+    claim = ahc_sensitive(_condition(trials))
+    assert claim.verdict == CANNOT_BE_JUDGED and claim.outcome.reason == "no level where every median is known"

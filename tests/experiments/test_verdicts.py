@@ -145,3 +145,13 @@ def test_quantile_interval_by_hand():
     assert (upper.low, upper.high) == (11.0, 19.0)
     assert quantile_interval(values, 0.75, [False] * 18 + [True, True]).high == math.inf
     assert quantile_interval([1.0, 2.0, 3.0], 0.25).undecided == "too few seeds"
+
+
+def test_an_interval_past_what_the_quantity_can_take_is_cut_to_it():
+    # two seeds' mean robustness, 3.5 of 20 restarts with a Student-t half-width of 44.5
+    wide = mean_interval([0.0, 7.0])
+    assert wide.low < 0.0 and wide.high > 20.0
+    cut = wide.clipped(0.0, 20.0)
+    assert (cut.estimate, cut.low, cut.high) == (3.5, 0.0, 20.0)
+    assert judge(cut, above=10.1, below=11.9).verdict == NOT_SEPARABLE
+    assert mean_interval([3.0]).clipped(0.0, 20.0).undecided == "too few seeds"
