@@ -9,7 +9,7 @@ import pytest
 
 from benchmarks import deep_ctrace
 from benchmarks.deep_ctrace import CARTPOLE, CTRACE_SB3, DQN_SB3, HEXAPOD, NOISY_CARTPOLE, NONMARKOV, PTRACE_SB3
-from benchmarks.common.experiment_cli import SweepOptions
+from benchmarks.experiment_cli import SweepOptions
 
 TINY = {
     "steps": {CARTPOLE: 400, NOISY_CARTPOLE: 300, NONMARKOV: 200, HEXAPOD: 1_000},
