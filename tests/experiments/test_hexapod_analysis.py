@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 import sb3_traces  # noqa: F401
-from benchmarks import hexapod_best_box
-from benchmarks.hexapod_analysis import RunMeasures, comparable_verdict, judge_cell
-from benchmarks.hexapod_criteria import comparable_step, first_greedy_step, first_held_step, steps_summary
-from benchmarks.hexapod_gait_values import box_model, policy_q_values
-from benchmarks.hexapod_markov import (
+from benchmarks.hexapod import best_box as hexapod_best_box
+from benchmarks.hexapod.analysis import RunMeasures, comparable_verdict, judge_cell
+from benchmarks.hexapod.criteria import comparable_step, first_greedy_step, first_held_step, steps_summary
+from benchmarks.hexapod.gait_values import box_model, policy_q_values
+from benchmarks.hexapod.markov import (
     conditional_mutual_information,
     discounted_returns,
     explained_variance_share,
@@ -26,7 +26,7 @@ from benchmarks.hexapod_markov import (
     position_in_box,
     shuffle_within,
 )
-from benchmarks.hexapod_rollouts import (
+from benchmarks.hexapod.rollouts import (
     GAIT_TABLE,
     Trajectory,
     make_env,
@@ -34,7 +34,7 @@ from benchmarks.hexapod_rollouts import (
     policy_from_string,
     policy_string,
 )
-from benchmarks.hexapod_rule import per_learner_rule, q_init_for, shared_rule
+from benchmarks.hexapod.rule import per_learner_rule, q_init_for, shared_rule
 from sb3_traces.envs.hexapod.constants import N_BOXES
 from sb3_traces.envs.hexapod.encoding import decode_box
 from sb3_traces.envs.hexapod_gait import gait_action
@@ -65,18 +65,19 @@ def _measures(online, first_hour=None, comparable=None):
 
 
 def test_claim_verdicts():
-    assert comparable_verdict([5_000, 7_500, None, None]) == "agrees"  # half by 7,500
-    assert comparable_verdict([5_000, 9_000, 12_000, None]) == "later"
-    assert comparable_verdict([5_000, None, None, None]) == "not reproduced"
+    # the share comparable by 7,500 steps against one half, by its Wilson interval
+    assert comparable_verdict([5_000, 7_500, None, None]) == "not separable"  # 2 of 4: 15 %-85 %
+    assert comparable_verdict([5_000] * 10) == "agrees"  # 10 of 10: 72 %-100 %
+    assert comparable_verdict([None] * 9 + [5_000]) == "disagrees"  # 1 of 10: 2 %-40 %
     gait = 7_000.0
     much = judge_cell(_measures([5_000, 5_100, 4_900]), _measures([3_000, 3_100, 2_900]), gait)
     assert much.faster_verdict == "agrees" and much.less_verdict == "agrees"
     slight = judge_cell(_measures([5_000, 5_010, 4_990]), _measures([4_800, 4_810, 4_790]), gait)
-    assert slight.less_verdict == "less, not much"  # clear, but 200 < 10 % of the gait
+    assert slight.faster_verdict == "agrees" and slight.less_verdict == "disagrees"  # clear, but 200 < 700
     reversed_ = judge_cell(_measures([3_000, 3_100, 2_900]), _measures([5_000, 5_100, 4_900]), gait)
-    assert reversed_.faster_verdict.startswith("disagrees") and reversed_.less_verdict.startswith("disagrees")
+    assert reversed_.faster_verdict == reversed_.less_verdict == "disagrees"
     unclear = judge_cell(_measures([1_000, 9_000, 5_000]), _measures([5_000, 5_100, 4_900]), gait)
-    assert unclear.faster_verdict == unclear.less_verdict == "no clear difference"
+    assert unclear.faster_verdict == unclear.less_verdict == "not separable"
 
 
 # --- the rule ------------------------------------------------------------------------------------
@@ -208,8 +209,9 @@ def test_protocols():
 
 
 def test_greedy_checkpoints_do_not_change_training():
-    from benchmarks.hexapod import learner_settings, run_learner
-    from benchmarks.hexapod_rollouts import ForwardMickeys
+    from benchmarks.hexapod.protocol import learner_settings
+    from benchmarks.hexapod.run import run_learner
+    from benchmarks.hexapod.rollouts import ForwardMickeys
     from sb3_traces import CTrace
 
     settings = learner_settings(1.0, 30.0, 0.9, 1_200, (600, 1_200))
