@@ -25,6 +25,7 @@ Writes ``results.jsonl`` (one line per run), ``report.md`` and figures::
 
 from __future__ import annotations
 
+import platform
 import sys
 import tempfile
 import time
@@ -33,6 +34,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import stable_baselines3
 import torch
 from stable_baselines3.common.monitor import Monitor
 
@@ -206,11 +208,32 @@ def hexapod_measures(model: Any, env: Monitor, key: dict[str, Any]) -> dict[str,
 MEASURES = {CARTPOLE: cartpole_measures, NOISY_CARTPOLE: cartpole_measures, NONMARKOV: nonmarkov_measures, HEXAPOD: hexapod_measures}
 
 
+#: torch's intra-op threads in every run (a run's float sums depend on how they are split)
+TORCH_THREADS = 1
+
+
+def deterministic_torch(threads: int = TORCH_THREADS) -> dict[str, Any]:
+    """Fix what torch's results depend on within one machine: ``threads`` intra-op threads and
+    deterministic algorithms; return what a record keeps of it (and the library versions, since a
+    run repeats bit for bit only on the same machine with the same versions)."""
+    torch.set_num_threads(threads)
+    torch.use_deterministic_algorithms(True)
+    return {
+        "torch": torch.__version__,
+        "torch_threads": torch.get_num_threads(),
+        "deterministic_algorithms": torch.are_deterministic_algorithms_enabled(),
+        "stable_baselines3": stable_baselines3.__version__,
+        "numpy": np.__version__,
+        "gymnasium": gym.__version__,
+        "machine": platform.machine(),
+    }
+
+
 def run_deep_ctrace(key: dict[str, Any]) -> dict[str, Any]:
     """One run: train ``key``'s learner for its budget, then measure (``MEASURES[domain]``)."""
     import sb3_traces  # noqa: F401  (registers the envs in a fresh worker)
 
-    torch.set_num_threads(1)
+    determinism = deterministic_torch()
     cpu_start = time.process_time()
     settings = key["settings"]
     env = Monitor(make_env(key["domain"], settings["env"]))
@@ -221,6 +244,7 @@ def run_deep_ctrace(key: dict[str, Any]) -> dict[str, Any]:
         greedy = model._greedy_actions if model.cut_rule == "training" else None
         result["segment_length"] = round(float(model.replay_buffer.sample(1_024, greedy=greedy).lengths.float().mean()), 2)
     result["cpu_s"] = round(time.process_time() - cpu_start, 2)
+    result["determinism"] = determinism
     return result
 
 
