@@ -13,14 +13,15 @@ import textwrap
 import pytest
 import torch
 
-from benchmarks.deep_ctrace import CARTPOLE, CTRACE_ZOO, DQN_ZOO, hyperparameters, run_deep_ctrace
+from benchmarks.deep_ctrace.protocol import CARTPOLE, CTRACE, DQN, hyperparameters
+from benchmarks.deep_ctrace.run import run_deep_ctrace
 
 STEPS = 1_200  # past rl-zoo3's learning_starts (1,000) and one 128-step training round
 
 
 def tiny_key(learner: tuple, seed: int = 3) -> dict:
     algorithm, label, extra = learner
-    kwargs = {**hyperparameters(label, STEPS), **extra, "train_freq": 64, "gradient_steps": 16}
+    kwargs = {**hyperparameters(label, CARTPOLE, STEPS), **extra, "train_freq": 64, "gradient_steps": 16}
     return {"algorithm": algorithm, "domain": CARTPOLE, "seed": seed,
             "settings": {"steps": STEPS, "hyper": label, "kwargs": kwargs, "env": {}}}
 
@@ -37,13 +38,13 @@ def restores_torch_settings():
     torch.use_deterministic_algorithms(deterministic)
 
 
-@pytest.mark.parametrize("learner", [DQN_ZOO, CTRACE_ZOO], ids=["dqn", "ctrace_dqn"])
+@pytest.mark.parametrize("learner", [DQN, CTRACE], ids=["dqn", "ctrace_dqn"])
 def test_one_seed_twice_in_one_process_and_in_another_is_identical(learner, restores_torch_settings, tmp_path):
     key = tiny_key(learner)
     first, second = run_deep_ctrace(key), run_deep_ctrace(key)
     code = f"""
         import json, sys
-        from benchmarks.deep_ctrace import run_deep_ctrace
+        from benchmarks.deep_ctrace.run import run_deep_ctrace
         json.dump(run_deep_ctrace(json.loads(sys.argv[1])), sys.stdout)
         """
     other = subprocess.run([sys.executable, "-c", textwrap.dedent(code), json.dumps(key)], capture_output=True,
@@ -54,7 +55,7 @@ def test_one_seed_twice_in_one_process_and_in_another_is_identical(learner, rest
 
 
 def test_each_result_records_what_its_determinism_rests_on(restores_torch_settings):
-    determinism = run_deep_ctrace(tiny_key(DQN_ZOO))["determinism"]
+    determinism = run_deep_ctrace(tiny_key(DQN))["determinism"]
     assert determinism["torch"] == torch.__version__ and determinism["torch_threads"] == 1
     assert determinism["deterministic_algorithms"] is True
     assert {"stable_baselines3", "numpy", "gymnasium", "machine"} <= set(determinism)
