@@ -159,3 +159,24 @@ def test_docstring_names_every_constructor_parameter_once(algorithm):
     assert "Paper:" in algorithm.__doc__
     assert ":param buffer_size: size of the replay buffer" in algorithm.__doc__  # DQN's text
     assert "cut_rule: where the policy actions are judged" in algorithm.__doc__  # CTraceDQN's own
+
+
+@pytest.mark.parametrize("env_id", ["CartPole-v1", "Acrobot-v1", "LunarLander-v3", "MountainCar-v0"])
+@pytest.mark.parametrize("algorithm", [CTraceDQN, PTraceDQN])
+def test_save_load_on_each_suite_env_with_its_shipped_settings(tmp_path, env_id, algorithm):
+    """The shipped rl-zoo3 entry of each suite env (a short run of it), saved, loaded by env id,
+    acting and going on learning as before."""
+    from sb3_traces.ctrace_dqn.zoo_settings import ENTRIES
+
+    entry = {k: v for k, v in ENTRIES[env_id].items() if k not in ("n_timesteps", "callback")}
+    entry.update(learning_starts=50, buffer_size=1_000, train_freq=4, gradient_steps=1)
+    model = algorithm("MlpPolicy", env_id, seed=0, device="cpu", **entry).learn(200)
+    model.save(tmp_path / "model")
+    loaded = algorithm.load(tmp_path / "model", env=env_id)
+    assert (loaded.gamma, loaded.batch_size, loaded.policy.net_arch) == (entry["gamma"], entry["batch_size"], [256, 256])
+    for name, value in parameters(model).items():
+        assert th.equal(value, parameters(loaded)[name]), name
+    observations = np.stack([model.observation_space.sample() for _ in range(20)])
+    np.testing.assert_array_equal(model.predict(observations, deterministic=True)[0], loaded.predict(observations, deterministic=True)[0])
+    loaded.learn(100, reset_num_timesteps=False)
+    assert loaded.num_timesteps == 300

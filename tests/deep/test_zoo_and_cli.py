@@ -18,7 +18,7 @@ from sb3_traces.cli import main as cli_main
 from sb3_traces.registry import DEEP_TRACE_ALGOS
 from sb3_traces.zoo import with_our_defaults
 from sb3_traces.zoo.hyperparams import module_name
-from sb3_traces.zoo.hyperparams.ctrace_dqn import RL_ZOO_DQN_CARTPOLE
+from sb3_traces.ctrace_dqn.zoo_settings import RL_ZOO_DQN
 
 needs_zoo = pytest.mark.skipif(importlib.util.find_spec("rl_zoo3") is None, reason="rl-zoo3 is not installed")
 
@@ -47,6 +47,25 @@ def test_zoo_trains_with_the_shipped_settings_and_enjoy_loads_the_model(tmp_path
 
 
 @needs_zoo
+def test_zoo_trains_lunar_lander_with_rl_zoo3s_own_dqn_settings(tmp_path):
+    result = _zoo(
+        """
+        from sb3_traces.zoo import main
+        assert main(["train", "--algo", "ctrace_dqn", "--env", "LunarLander-v3", "-n", "64", "--seed", "0",
+                     "--eval-freq", "-1", "--verbose", "0"]) == 0
+        """,
+        tmp_path,
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    model = CTraceDQN.load(tmp_path / "logs" / "ctrace_dqn" / "LunarLander-v3_1" / "LunarLander-v3.zip")
+    tuned = RL_ZOO_DQN["LunarLander-v3"]
+    assert (model.num_timesteps, model.lr_schedule(1.0), model.batch_size, model.gradient_steps) == (
+        64, tuned["learning_rate"], tuned["batch_size"], tuned["gradient_steps"])
+    assert (model.target_update_interval, model.exploration_final_eps, model.policy.net_arch) == (
+        tuned["target_update_interval"], tuned["exploration_final_eps"], [256, 256])
+
+
+@needs_zoo
 def test_one_short_optimize_trial_searches_dqns_space(tmp_path):
     result = _zoo(
         """
@@ -69,9 +88,10 @@ def test_every_shipped_entry_builds_its_model(algo):
         if env_id == "default" or "/" in env_id:
             continue
         entry = module.hyperparams[env_id]  # a fresh copy
-        entry.pop("n_timesteps"), entry.pop("callback")
+        entry.pop("n_timesteps"), entry.pop("callback", None)
+        batch_size = entry["batch_size"]
         model = DEEP_TRACE_ALGOS[algo](env=gym.make(env_id), seed=0, device="cpu", **entry)
-        assert model.batch_size == RL_ZOO_DQN_CARTPOLE["batch_size"]
+        assert model.batch_size == batch_size
     assert "HexapodContinuous-v0" not in module.hyperparams or algo == "ctrace_dqn"
 
 
@@ -100,7 +120,8 @@ def test_cli_runs_the_zoo_entry_and_its_length(monkeypatch):
     monkeypatch.setattr(CTraceDQN, "save", lambda self, path: None)
     assert cli_main(["train", "ctrace_dqn", "CartPole-v1", "--verbose", "0", "--no-progress-bar"]) == 0
     assert cli_main(["train", "ctrace_dqn", "MountainCar-v0", "--verbose", "0", "--no-progress-bar"]) == 0
-    assert runs == [(50_000, 64), (100_000, 32)]
+    assert cli_main(["train", "ctrace_dqn", "FrozenLake-v1", "--verbose", "0", "--no-progress-bar"]) == 0
+    assert runs == [(50_000, 64), (120_000, 128), (100_000, 32)]
     assert deep_settings("ptrace_dqn", "sb3_traces/NonMarkov-v0") == deep_settings("ptrace_dqn", "NonMarkov-v0")
     with pytest.raises(ValueError, match="not a deep trace learner"):
         deep_settings("ctrace", "NonMarkov-v0")
