@@ -267,20 +267,20 @@ def pooled_noise_table(records: list[dict[str, Any]], digits: int) -> str:
 
 def noise_cost_rows(records: list[dict[str, Any]], digits: int) -> list[list[Any]]:
     """Per learner at rl-zoo3's CartPole-v1 settings or SB3's defaults: the greedy return over every
-    noiseless seed (the CartPole-v1 runs, the same env step for step as the noiseless cell) minus
-    the greedy return over every noisy run (both models, 4 and 8 %), with the seed sets named."""
+    noiseless seed (the CartPole-v1 runs of the same protocol, the same env step for step as the
+    noiseless cell) minus the greedy return over every noisy run (both models, 4 and 8 %), with
+    the seed sets named."""
     rows = []
     noisy_by_learner: dict[str, list[dict[str, Any]]] = {}
     for record in records:
         where = cell(record["key"])
         if record["key"]["domain"] == NOISY_CARTPOLE and where[1] > 0:
             noisy_by_learner.setdefault(learner(record["key"]), []).append(record)
-    noiseless = {}
+    noiseless: dict[str, list[dict[str, Any]]] = {}
     for record in records:
         key = record["key"]
-        if key["domain"] == CARTPOLE and not key["settings"]["kwargs"].get("cut_rule"):
-            label = learner(key) if key["settings"]["hyper"] != "tuned" else f"{learner(key)} (rl-zoo3 CartPole)"
-            noiseless.setdefault(label, []).append(record)
+        if key["domain"] == CARTPOLE and key["settings"]["hyper"] != "tuned":
+            noiseless.setdefault(learner(key), []).append(record)
     for name, noisy in noisy_by_learner.items():
         if name not in noiseless:
             continue

@@ -91,10 +91,12 @@ def learner_blocks(domain: str, learners: list[Learner], seeds: range) -> list[t
 PAPER_SUITE: list[tuple[str, list[Learner], range]] = [
     *learner_blocks(CARTPOLE, suite_learners(CARTPOLE), range(10)),
 ]
-#: the package's own domains as first run (non-Markov, noisy pole-and-cart, hexapod; their records stand)
+#: the runs of the first protocol, kept as recorded (on an earlier library stack): CartPole-v1 at
+#: SB3's defaults and at rl-zoo3's CartPole-v1 settings, the non-Markov problem, the noisy
+#: pole-and-cart, the hexapod
 OWN_DOMAINS: list[tuple[str, list[Learner], range]] = [
-    (CARTPOLE, [DQN_SB3, CTRACE_SB3], range(10)),
-    (CARTPOLE, [CTRACE_ZOO_JUDGED], range(5)),
+    (CARTPOLE, MAIN, range(10)),
+    (CARTPOLE, [CTRACE_ZOO_JUDGED, PTRACE_ZOO], range(5)),
     (NONMARKOV, [*MAIN, PTRACE_SB3, PTRACE_ZOO], range(10)),
     (NOISY_CARTPOLE, MAIN, range(4)),
     (HEXAPOD, MAIN[:3], range(10)),

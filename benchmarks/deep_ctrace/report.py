@@ -31,14 +31,13 @@ from benchmarks.deep_ctrace.protocol import (
     SUITE,
 )
 from sb3_traces.ctrace_dqn.zoo_settings import RL_ZOO_SOURCE
-from sb3_traces.sweep import ResultsFile
 
 #: hand-written discussion of the committed paper-scale results, appended to that report
 DISCUSSION = Path(__file__).with_name("discussion.md")
 #: per suite domain: decimals of its returns
 SUITE_DIGITS = {domain: 1 for domain in SUITE}
 OWN_SECTIONS = {
-    CARTPOLE: ("CartPole-v1 at SB3's defaults, and with the cuts judged when training", 1, "cartpole_v1_own.png", "episode return"),
+    CARTPOLE: ("CartPole-v1, first protocol (SB3 defaults; rl-zoo3 CartPole, cuts judged when acting or training)", 1, "cartpole_v1_first_protocol.png", "episode return"),
     NOISY_CARTPOLE: ("Noisy pole-and-cart (+1 per step, 500-step episodes, random starts)", 1, "noisy_cartpole_curves.png", "episode return"),
     NONMARKOV: ("Non-Markov decision problem (one-hot observation)", 3, "nonmarkov.png", "payoff per trial (100-trial blocks)"),
     HEXAPOD: ("Hexapod (continuous observation, continuing task)", 0, "hexapod.png", "forward mickeys per 100 steps"),
@@ -86,23 +85,18 @@ def answer_table(records: list[dict[str, Any]], field: str) -> str:
     return markdown_table(header, rows) if rows else ""
 
 
-def repeated_runs(records: list[dict[str, Any]], out: Path) -> tuple[int, int]:
-    """How many of this protocol's CartPole-v1 runs repeat, field for field, the earlier runs of the
-    same learner and seed still kept in ``results.jsonl`` (rl-zoo3's CartPole-v1 settings, recorded
-    before torch's deterministic algorithms were switched on): (identical, compared)."""
-    path = out / "results.jsonl"
-    if not path.exists():
-        return 0, 0
-    earlier = {(r["key"]["algorithm"], r["key"]["seed"]): r["result"] for r in ResultsFile(path).read()
+def repeated_runs(records: list[dict[str, Any]]) -> tuple[int, int]:
+    """How many of the suite's CartPole-v1 runs repeat, field for field, the first protocol's run of
+    the same learner and seed at the same settings (rl-zoo3's CartPole-v1 entry, recorded on an
+    earlier library stack): (identical, compared)."""
+    earlier = {(r["key"]["algorithm"], r["key"]["seed"]): r["result"] for r in records
                if r["key"]["domain"] == CARTPOLE and r["key"]["settings"]["hyper"] == "zoo"
                and not r["key"]["settings"]["kwargs"].get("cut_rule")}
     same = compared = 0
     for record in records:
         key = record["key"]
-        if key["domain"] != CARTPOLE or key["settings"]["hyper"] != "tuned" or key["settings"]["kwargs"].get("n_steps"):
-            continue
         before = earlier.get((key["algorithm"], key["seed"]))
-        if before is None:
+        if key["domain"] != CARTPOLE or key["settings"]["hyper"] != "tuned" or key["settings"]["kwargs"].get("n_steps") or before is None:
             continue
         compared += 1
         same += all(record["result"][field] == value for field, value in before.items() if field != "cpu_s")
@@ -167,7 +161,7 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
     suite = [r for r in records if r["key"]["settings"]["hyper"] == "tuned"]
     suite_cpu = sum(r["result"]["cpu_s"] for r in suite) / 3600
     earlier = [r for r in records if "determinism" not in r["result"]]
-    same, compared = repeated_runs(records, out)
+    same, compared = repeated_runs(records)
     lines = [
         f"# C-Trace with a neural network against DQN and n-step DQN ({scale} scale)",
         "",
@@ -205,14 +199,13 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
         "CPU's vector instructions. The tabular learners' runs repeat everywhere.",
         "",
     ]
-    if compared:
-        lines += [f"The CartPole-v1 runs of DQN, CTraceDQN and PTraceDQN here repeat, field for field, {same} of "
-                  f"{compared} earlier runs of the same learner and seed recorded before deterministic algorithms "
-                  "were switched on (still in `results.jsonl`).", ""]
     if earlier:
-        lines += [f"{len(earlier)} runs of the package's own domains below were recorded before deterministic "
-                  "algorithms were switched on (their results carry no `determinism` entry); the rerun CartPole-v1 "
-                  "runs above show what switching them on changed on this machine.", ""]
+        lines += [f"The first protocol's {len(earlier)} runs (CartPole-v1 at SB3's defaults and at rl-zoo3's "
+                  "CartPole-v1 settings, the non-Markov problem, the noisy pole-and-cart, the hexapod; the last "
+                  "section) were recorded on an earlier library stack, before the runs kept their versions: "
+                  "they are reported as recorded and do not all repeat on this machine now"
+                  + (f" (of the suite's CartPole-v1 runs at the same settings, {same} of {compared} repeat the "
+                     "first protocol's run of the same learner and seed field for field)." if compared else "."), ""]
     for field in ("greedy_mean", "auc"):
         table = answer_table(records, field)
         if table:

@@ -206,7 +206,7 @@ def test_pooled_noise_rows_pair_cells_and_seeds():
 def test_noise_cost_takes_every_noiseless_seed_and_names_the_seed_sets():
     """Noiseless DQN: 500 on seeds 0-3, 100 on seeds 4-9 (mean 260); noisy: 200 on seeds 0-3 in two
     cells. Against seeds 0-3 alone the cost would read 300; over every seed it is 60."""
-    records = [_record("dqn", CARTPOLE, s, {"greedy_mean": 500.0 if s < 4 else 100.0}) for s in range(10)]
+    records = [_record("dqn", CARTPOLE, s, {"greedy_mean": 500.0 if s < 4 else 100.0}, hyper="zoo") for s in range(10)]
     records += [_noisy("dqn", 0.08, model, s, 200.0) for model in ("proportional", "normalised") for s in range(4)]
     (row,) = noise_cost_rows(records, digits=1)
     assert row[0] == "DQN (rl-zoo3 CartPole)" and "(seeds 0-9)" in row[1] and "8 runs: 2 cells, seeds 0-3" in row[2]
