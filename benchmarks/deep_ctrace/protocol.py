@@ -65,9 +65,9 @@ PTRACE_SB3, PTRACE_ZOO = ("ptrace_dqn", "sb3", {}), ("ptrace_dqn", "zoo", {})
 MAIN = (DQN_SB3, CTRACE_SB3, DQN_ZOO, CTRACE_ZOO)
 
 #: the order the learners of a domain run in, learner by learner, so that a grid cut to the CPU
-#: budget drops whole learners: the two the question is about, the n-step DQNs from the matched
-#: n down, then P-Trace
-PRIORITY = ("ctrace_dqn", "dqn n=1", "dqn n=matched", "dqn n=10", "dqn n=3", "ptrace_dqn")
+#: budget drops whole learners: C-Trace and the n-step DQN of its own mean length (the question:
+#: C-Trace's cut, or just longer returns?), DQN, the other n-step DQNs, then P-Trace
+PRIORITY = ("ctrace_dqn", "dqn n=matched", "dqn n=1", "dqn n=10", "dqn n=3", "ptrace_dqn")
 
 
 def by_priority(domain: str, learners: list[Learner]) -> list[Learner]:
@@ -102,6 +102,21 @@ OWN_DOMAINS: list[tuple[str, list[Learner], range]] = [
     (HEXAPOD, MAIN[:3], range(10)),
     (HEXAPOD, MAIN[3:], range(5)),
 ]
+
+#: the first protocol's one run never made (its sweep stopped at its CPU budget): left out rather
+#: than run on today's library stack beside its cell's earlier runs
+FIRST_PROTOCOL_GAPS = [
+    {"algorithm": "ctrace_dqn", "domain": NOISY_CARTPOLE, "seed": 3, "hyper": "zoo",
+     "env": {"noise_model": "normalised", "noise_level": 0.08}},
+]
+
+
+def is_gap(key: dict[str, Any]) -> bool:
+    """Whether ``key`` is one of :data:`FIRST_PROTOCOL_GAPS`."""
+    return any(key["algorithm"] == gap["algorithm"] and key["domain"] == gap["domain"] and key["seed"] == gap["seed"]
+               and key["settings"]["hyper"] == gap["hyper"] and key["settings"]["env"] == gap["env"]
+               for gap in FIRST_PROTOCOL_GAPS)
+
 
 #: per scale: per domain the steps (None: the tuned entry's run length), the grid, the noise levels
 SCALES: dict[str, dict[str, Any]] = {
@@ -170,7 +185,7 @@ def make_keys(scale: str) -> list[dict[str, Any]]:
             settings = [{"steps": steps, "hyper": label, "kwargs": kwargs, "env": cell} for cell in cells]
             block += make_grid([algorithm], [domain], seeds, settings)
         keys += sorted(block, key=lambda key: key["seed"])  # seed by seed: a stop leaves every cell with runs
-    return keys
+    return [key for key in keys if not is_gap(key)]
 
 #: rl-zoo3's published DQN score per suite domain: (mean, std) of the greedy return of ONE trained
 #: agent over about 150,000 evaluation steps, from the rl-baselines3-zoo repository's

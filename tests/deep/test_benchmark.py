@@ -102,7 +102,7 @@ def test_paper_grid_runs_cartpole_learner_by_learner_with_every_learner_first():
     suite = [k for k in keys if k["settings"]["hyper"] == "tuned"]
     assert keys[:len(suite)] == suite and {k["domain"] for k in suite[:60]} == {CARTPOLE}
     learners = [(k["algorithm"], k["settings"]["kwargs"].get("n_steps", 1)) for k in suite if k["domain"] == CARTPOLE]
-    assert list(dict.fromkeys(learners)) == [("ctrace_dqn", 1), ("dqn", 1), ("dqn", MATCHED_N[CARTPOLE]), ("dqn", 10),
+    assert list(dict.fromkeys(learners)) == [("ctrace_dqn", 1), ("dqn", MATCHED_N[CARTPOLE]), ("dqn", 1), ("dqn", 10),
                                              ("dqn", 3), ("ptrace_dqn", 1)]
     assert all(learners.count(learner) == 10 for learner in set(learners))
     assert len({run_id(k) for k in keys}) == len(keys)
