@@ -64,33 +64,16 @@ CTRACE_ZOO_JUDGED = ("ctrace_dqn", "zoo", {"cut_rule": "training"})
 PTRACE_SB3, PTRACE_ZOO = ("ptrace_dqn", "sb3", {}), ("ptrace_dqn", "zoo", {})
 MAIN = (DQN_SB3, CTRACE_SB3, DQN_ZOO, CTRACE_ZOO)
 
-#: the order the learners of a domain run in, learner by learner, so that a grid cut to the CPU
-#: budget drops whole learners: C-Trace and the n-step DQN of its own mean length (the question:
-#: C-Trace's cut, or just longer returns?), DQN, the other n-step DQNs, then P-Trace
-PRIORITY = ("ctrace_dqn", "dqn n=matched", "dqn n=1", "dqn n=10", "dqn n=3", "ptrace_dqn")
-
-
-def by_priority(domain: str, learners: list[Learner]) -> list[Learner]:
-    """``learners`` in the order of :data:`PRIORITY`."""
-    def rank(learner: Learner) -> int:
-        algorithm, _, extra = learner
-        n = extra.get("n_steps", 1)
-        name = algorithm if algorithm != "dqn" else f"dqn n={'matched' if n == MATCHED_N.get(domain) else n}"
-        return PRIORITY.index(name)
-
-    return sorted(learners, key=rank)
-
-
-def learner_blocks(domain: str, learners: list[Learner], seeds: range) -> list[tuple[str, list[Learner], range]]:
-    """One grid block per learner, in the order of :data:`PRIORITY`."""
-    return [(domain, [one], seeds) for one in by_priority(domain, learners)]
-
-
-#: the paper scale's suite: the grid that fits the CPU budget of one afternoon on a shared 2-core
-#: machine (CartPole-v1 with every learner first, then what the budget left; see the report)
+#: seeds of the paper scale's suite: as many as the CPU budget of one afternoon on a shared 2-core
+#: machine completed for both of its learners (the report gives the cost)
+PAPER_SEEDS = 10
+#: the paper scale's suite: CartPole-v1, C-Trace against the n-step DQN of its own mean segment
+#: length (the question: C-Trace's cut, or just longer returns?), seed by seed; the other learners
+#: and domains are the full scale's
 PAPER_SUITE: list[tuple[str, list[Learner], range]] = [
-    *learner_blocks(CARTPOLE, suite_learners(CARTPOLE), range(10)),
+    (CARTPOLE, [CTRACE, dqn_n(MATCHED_N[CARTPOLE])], range(PAPER_SEEDS)),
 ]
+
 #: the runs of the first protocol, kept as recorded (on an earlier library stack): CartPole-v1 at
 #: SB3's defaults and at rl-zoo3's CartPole-v1 settings, the non-Markov problem, the noisy
 #: pole-and-cart, the hexapod
@@ -142,8 +125,7 @@ SCALES: dict[str, dict[str, Any]] = {
     "full": {  # the larger grid: every learner on every suite domain, 10 seeds
         "steps": {NOISY_CARTPOLE: 50_000, NONMARKOV: 2 * 10_000, HEXAPOD: 20_000,
                   **{domain: None for domain in SUITE}},
-        "grid": [*(block for domain in SUITE for block in learner_blocks(domain, suite_learners(domain), range(10))),
-                 *OWN_DOMAINS],
+        "grid": [*((domain, suite_learners(domain), range(10)) for domain in SUITE), *OWN_DOMAINS],
         "noise_levels": NOISE_LEVELS,
     },
 }

@@ -97,14 +97,13 @@ def test_the_suite_runs_each_domain_at_its_tuned_settings_and_length():
                 {k: v for k, v in entry.items() if k != "n_timesteps"}
 
 
-def test_paper_grid_runs_cartpole_learner_by_learner_with_every_learner_first():
+def test_paper_grid_runs_ctrace_against_its_own_n_step_length_first_seed_by_seed():
     keys = make_keys("paper")
     suite = [k for k in keys if k["settings"]["hyper"] == "tuned"]
-    assert keys[:len(suite)] == suite and {k["domain"] for k in suite[:60]} == {CARTPOLE}
-    learners = [(k["algorithm"], k["settings"]["kwargs"].get("n_steps", 1)) for k in suite if k["domain"] == CARTPOLE]
-    assert list(dict.fromkeys(learners)) == [("ctrace_dqn", 1), ("dqn", MATCHED_N[CARTPOLE]), ("dqn", 1), ("dqn", 10),
-                                             ("dqn", 3), ("ptrace_dqn", 1)]
-    assert all(learners.count(learner) == 10 for learner in set(learners))
+    assert keys[:len(suite)] == suite and {k["domain"] for k in suite} == {CARTPOLE}
+    learners = [(k["algorithm"], k["settings"]["kwargs"].get("n_steps", 1), k["seed"]) for k in suite]
+    assert learners == [(algorithm, n, seed) for seed in range(protocol.PAPER_SEEDS)
+                        for algorithm, n in (("ctrace_dqn", 1), ("dqn", MATCHED_N[CARTPOLE]))]
     assert len({run_id(k) for k in keys}) == len(keys)
 
 
