@@ -152,18 +152,17 @@ def comparison_table(groups: dict[tuple, list[dict[str, Any]]], digits: int) -> 
 
 
 def headline(groups: dict[tuple, list[dict[str, Any]]], field: str) -> dict[str, Any] | None:
-    """CTraceDQN against DQN and against the best n-step DQN on ``field``: the intervals and verdicts."""
-    if (None, "CTraceDQN") not in groups or (None, "DQN") not in groups:
+    """CTraceDQN on ``field``, against DQN and against the best n-step DQN where they ran: the
+    intervals and the verdicts on "CTraceDQN ahead"."""
+    if (None, "CTraceDQN") not in groups:
         return None
     mine = [r[field] for r in results_of(groups[(None, "CTraceDQN")])]
-    dqn = [r[field] for r in results_of(groups[(None, "DQN")])]
-    best = best_n_step(groups, field)
-    answer = {"ctrace": mean_interval(mine), "dqn": mean_interval(dqn), "vs_dqn": difference_interval(mine, dqn),
-              "vs_dqn_verdict": ahead(mine, dqn), "best": best}
-    if best is not None:
-        theirs = [r[field] for r in results_of(groups[(None, best)])]
-        answer.update(best_mean=mean_interval(theirs), vs_best=difference_interval(mine, theirs),
-                      vs_best_verdict=ahead(mine, theirs))
+    answer: dict[str, Any] = {"ctrace": mean_interval(mine), "best": best_n_step(groups, field)}
+    for name, baseline in (("vs_dqn", "DQN"), ("vs_best", answer["best"])):
+        if baseline is not None and (None, baseline) in groups:
+            theirs = [r[field] for r in results_of(groups[(None, baseline)])]
+            answer[name] = {"mean": mean_interval(theirs), "difference": difference_interval(mine, theirs),
+                            "verdict": ahead(mine, theirs)}
     return answer
 
 

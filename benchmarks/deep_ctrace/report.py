@@ -61,8 +61,8 @@ def mean_text(interval: Any, digits: int) -> str:
 
 
 def answer_table(records: list[dict[str, Any]], field: str) -> str:
-    """Per suite domain: rl-zoo3's published score, DQN, the best n-step DQN and CTraceDQN on
-    ``field``, and the verdicts on "CTraceDQN ahead" of each."""
+    """Per suite domain: rl-zoo3's published score, CTraceDQN, DQN and the best n-step DQN on
+    ``field`` (where they ran), and the verdicts on "CTraceDQN ahead" of each."""
     rows = []
     for domain in SUITE:
         groups = grouped(records, domain, tuned=True)
@@ -71,16 +71,18 @@ def answer_table(records: list[dict[str, Any]], field: str) -> str:
             continue
         digits = SUITE_DIGITS[domain]
         published = RL_ZOO_PUBLISHED[domain]
-        row = [domain, len(groups[(None, "CTraceDQN")]), f"{published[0]:.1f} ± {published[1]:.1f} (1 run)" if field == "greedy_mean" else "-",
-               mean_text(answer["dqn"], digits), mean_text(answer["ctrace"], digits),
-               f"{interval_text(answer['vs_dqn'], digits)}: {answer['vs_dqn_verdict']}"]
-        if answer["best"] is not None:
-            row += [f"{answer['best']}: {mean_text(answer['best_mean'], digits)}",
-                    f"{interval_text(answer['vs_best'], digits)}: {answer['vs_best_verdict']}"]
-        else:
-            row += ["-", "-"]
+        row = [domain, len(groups[(None, "CTraceDQN")]),
+               f"{published[0]:.1f} ± {published[1]:.1f} (1 run)" if field == "greedy_mean" else "-",
+               mean_text(answer["ctrace"], digits)]
+        for name in ("vs_dqn", "vs_best"):
+            if name in answer:
+                label = f"{answer['best']}: " if name == "vs_best" else ""
+                row += [f"{label}{mean_text(answer[name]['mean'], digits)}",
+                        f"{interval_text(answer[name]['difference'], digits)}: {answer[name]['verdict']}"]
+            else:
+                row += ["not run", "-"]
         rows.append(row)
-    header = ["domain", "seeds", "rl-zoo3's published DQN (greedy, mean ± std over episodes)", "DQN", "CTraceDQN",
+    header = ["domain", "seeds", "rl-zoo3's published DQN (greedy, mean ± std over episodes)", "CTraceDQN", "DQN",
               "CTraceDQN − DQN: ahead?", "best n-step DQN", "CTraceDQN − best n-step DQN: ahead?"]
     return markdown_table(header, rows) if rows else ""
 
