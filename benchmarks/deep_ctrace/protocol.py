@@ -46,8 +46,9 @@ def dqn_n(n: int) -> Learner:
 
 #: SB3's n-step DQN at the two usual lengths
 N_STEPS = (3, 10)
-#: per domain, the n matched to CTraceDQN's mean sampled segment at the end of its runs there
-#: (rounded; a test recomputes it from the committed records)
+#: per domain, the n matched to CTraceDQN's mean sampled segment at the end of its earlier runs
+#: there, fixed before the n-step runs (CartPole-v1: 38.8 over the first protocol's seeds 0-9 at
+#: the same settings; a test recomputes it from the committed records)
 MATCHED_N: dict[str, int] = {CARTPOLE: 39}
 
 

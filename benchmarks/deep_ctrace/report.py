@@ -173,7 +173,9 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
         "actions were, then a bootstrap); `PTraceDQN` regresses on pure returns only (see `docs/deep_ctrace.md`). "
         "On each domain every learner has the same network, optimiser, buffer, exploration and step budget: "
         f"rl-zoo3's tuned DQN settings for that domain ({RL_ZOO_SOURCE}), not re-tuned for any learner. "
-        "The n matched to CTraceDQN is its mean sampled segment at the end of its runs (rounded).",
+        "The n matched to CTraceDQN is its mean sampled segment at the end of its earlier runs at the same "
+        "settings, fixed before the n-step runs (CartPole-v1: 39, from 38.8 over the first protocol's seeds "
+        "0-9; this protocol's own mean is in the table).",
         "",
         "Measures: greedy return over 20 evaluation episodes after training; on-line return (the training "
         "episodes', exploration included); area under the learning curve (each training step scored with "

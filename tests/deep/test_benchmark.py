@@ -136,11 +136,13 @@ def _committed() -> list[dict]:
 
 
 def test_matched_n_is_ctrace_dqns_measured_mean_segment():
+    """CartPole-v1's n: the first protocol's CTraceDQN runs at the same settings (rl-zoo3's
+    CartPole-v1 entry), cuts judged when acting."""
     records = _committed()
-    for domain, n in MATCHED_N.items():
-        lengths = [r["result"]["segment_length"] for r in records if r["key"]["domain"] == domain
-                   and r["key"]["algorithm"] == "ctrace_dqn" and r["key"]["settings"]["hyper"] == "tuned"]
-        assert lengths and round(sum(lengths) / len(lengths)) == n
+    lengths = [r["result"]["segment_length"] for r in records if r["key"]["domain"] == CARTPOLE
+               and r["key"]["algorithm"] == "ctrace_dqn" and r["key"]["settings"]["hyper"] == "zoo"
+               and not r["key"]["settings"]["kwargs"].get("cut_rule")]
+    assert len(lengths) == 10 and round(sum(lengths) / len(lengths)) == MATCHED_N[CARTPOLE] == 39
 
 
 def test_the_committed_paper_grid_is_complete():
