@@ -20,18 +20,18 @@ from __future__ import annotations
 
 from typing import Any
 
-from sb3_traces.ctrace_dqn.zoo_settings import ENTRIES, RL_ZOO_DQN_CARTPOLE  # noqa: F401 (re-exported)
+from sb3_traces.ctrace_dqn.zoo_settings import ENTRIES, RL_ZOO_DQN, RL_ZOO_DQN_CARTPOLE  # noqa: F401 (re-exported)
 from sb3_traces.envs.registration import NAMESPACE
 from sb3_traces.zoo.hyperparams import FreshCopies
 
 
 def table(entries: dict[str, dict[str, Any]]) -> FreshCopies:
-    """rl-zoo3's ``hyperparams`` from ``entries``: each of this package's env ids bare and namespaced,
-    ``MlpPolicy`` unless an entry names another policy."""
+    """rl-zoo3's ``hyperparams`` from ``entries``: each of this package's env ids bare and namespaced
+    (gymnasium's own bare), ``MlpPolicy`` unless an entry names another policy."""
     hyperparams = FreshCopies()
     for env_id, entry in entries.items():
         hyperparams[env_id] = {"policy": "MlpPolicy", **entry}
-        if env_id not in ("default", "CartPole-v1"):
+        if env_id != "default" and env_id not in RL_ZOO_DQN:  # gymnasium's own envs have no namespace
             hyperparams[f"{NAMESPACE}/{env_id}"] = hyperparams[env_id]
     return hyperparams
 
