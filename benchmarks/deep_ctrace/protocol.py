@@ -172,7 +172,8 @@ def make_keys(scale: str) -> list[dict[str, Any]]:
 
 #: rl-zoo3's published DQN score per suite domain: (mean, std) of the greedy return of ONE trained
 #: agent over about 150,000 evaluation steps, from the rl-baselines3-zoo repository's
-#: ``benchmark.md`` (its LunarLander row is LunarLander-v2, the version then current)
+#: ``benchmark.md`` (the installed package ships only the script that computes them; its
+#: LunarLander row is LunarLander-v2, the version then current)
 RL_ZOO_PUBLISHED: dict[str, tuple[float, float]] = {
     CARTPOLE: (500.000, 0.000),
     ACROBOT: (-76.639, 11.752),
