@@ -71,9 +71,14 @@ def parse_arguments(experiment: str, argv: list[str] | None = None, description:
                                          args.report_only)
 
 
-def experiment_main(experiment: str, run: Callable, argv: list[str] | None = None) -> None:
+def experiment_main(experiment: str, run: Callable, argv: list[str] | None = None, folder: str | None = None) -> None:
     """The command line of one experiment: parse, ``run(scale, out, options)``, print its report
-    (``--help`` describes it by the first sentence of ``run``'s module docstring)."""
-    scale, out, options = parse_arguments(experiment, argv, description=sys.modules[run.__module__].__doc__)
+    (``--help`` describes it by the first sentence of ``run``'s module docstring).
+
+    :param experiment: its module path under ``benchmarks`` (``python -m benchmarks.<experiment>``)
+    :param folder: the results folder's name, if not ``experiment``
+    """
+    scale, out, options = parse_arguments(experiment, argv, description=sys.modules[run.__module__].__doc__,
+                                          folder=folder)
     run(scale, out, options)
     print((out / "report.md").read_text())

@@ -58,10 +58,19 @@ def mean_ci(values: Sequence[float], confidence: float = 0.95) -> tuple[float, f
     return mean, t_quantile(0.5 + confidence / 2, data.size - 1) * sem
 
 
-def format_ci(values: Sequence[float], digits: int = 3) -> str:
-    """``"mean ± half-width"`` for a Markdown table."""
+def format_ci(values: Sequence[float], digits: int = 3, within: tuple[float, float] | None = None) -> str:
+    """``"mean ± half-width"`` for a Markdown table.
+
+    :param within: the range the quantity cannot leave (e.g. a payoff's); an interval reaching past it
+        is shown clipped to it, ``"mean [low to high]"``, since no value outside can be meant
+    """
     mean, half = mean_ci(values)
-    return f"{mean:.{digits}f}" if math.isnan(half) else f"{mean:.{digits}f} ± {half:.{digits}f}"
+    if math.isnan(half):
+        return f"{mean:.{digits}f}"
+    if within is not None and (mean - half < within[0] or mean + half > within[1]):
+        low, high = max(mean - half, within[0]), min(mean + half, within[1])
+        return f"{mean:.{digits}f} [{low:.{digits}f} to {high:.{digits}f}]"
+    return f"{mean:.{digits}f} ± {half:.{digits}f}"
 
 
 def proportion_ci(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:

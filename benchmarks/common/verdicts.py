@@ -19,7 +19,14 @@ Intervals (:class:`Interval`) are built here too, so that every report draws the
   upper end, so the upper end is left open (``inf``) where a censored run enters it;
 - :func:`ratio_interval`: ``median(a) / median(b)`` from the two medians' order-statistic
   intervals, each at level ``sqrt(0.95)`` so that both hold together with 95 % (independent runs);
-  a bound is left open (0 or ``inf``) where a censored run enters it.
+  a bound is left open (0 or ``inf``) where a censored run enters it;
+- :func:`product_interval`: the same for any product and quotient of positive quantities (e.g. a
+  ratio of two slowdowns, four medians), each interval built at :func:`joint_level`;
+- :func:`quantile_interval`: order-statistic interval of any quantile (e.g. a quartile).
+
+A claim made of several parts ("QL slows down more than each other learner") is judged part by part
+and :func:`combine` joins them: agrees when every part agrees, disagrees when any part disagrees,
+cannot be judged when a part cannot (and none disagrees), else not separable.
 
 Counting: a claim judged on the same runs twice is one piece of evidence. :func:`evidence_key`
 names a set of runs by their results, and :func:`tally` counts verdicts per distinct set
@@ -39,11 +46,11 @@ Only numpy and :mod:`benchmarks.common.stats` are imported.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 import hashlib
 import json
 import math
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -132,6 +139,66 @@ def median_interval(values: Sequence[float], censored: Sequence[bool] | None = N
     return Interval(estimate, float(np.sort(x)[j - 1]), float(upper[x.size - j]))
 
 
+def joint_level(k: int, confidence: float = CONFIDENCE) -> float:
+    """The level each of ``k`` independent intervals needs so that all ``k`` hold together with
+    ``confidence``: ``confidence ** (1 / k)``."""
+    if k < 1:
+        raise ValueError(f"joint_level needs k >= 1 intervals, got {k}")
+    return confidence ** (1.0 / k)
+
+
+def product_interval(numerators: Sequence[Interval], denominators: Sequence[Interval] = ()) -> Interval:
+    """Interval of ``prod(numerators) / prod(denominators)`` for positive quantities, from their
+    intervals (build them at :func:`joint_level` of their count so the result holds with 95 %).
+    A factor with no interval (``undecided``) leaves none; ends open (0 or ``inf``) stay open."""
+    factors = [*numerators, *denominators]
+    if not factors:
+        raise ValueError("product_interval needs at least one interval")
+    for f in factors:
+        if f.undecided:
+            return Interval(math.nan, 0.0, math.inf, f.undecided)
+
+    def product(values: Iterable[float]) -> float:
+        total = 1.0
+        for v in values:
+            total *= v
+        return total
+
+    def quotient(top: float, bottom: float) -> float:
+        if bottom == 0.0 or math.isinf(top):
+            return math.inf
+        return 0.0 if math.isinf(bottom) else top / bottom
+
+    estimate = quotient(product(f.estimate for f in numerators), product(f.estimate for f in denominators))
+    low = quotient(product(f.low for f in numerators), product(f.high for f in denominators))
+    high = quotient(product(f.high for f in numerators), product(f.low for f in denominators))
+    return Interval(estimate, low, high)
+
+
+def quantile_interval(values: Sequence[float], q: float, censored: Sequence[bool] | None = None,
+                      confidence: float = CONFIDENCE) -> Interval:
+    """Order-statistic interval ``x_(l) .. x_(u)`` of the ``q`` quantile (``0 < q < 1``): ``l`` the
+    largest rank with ``P(Binomial(n, q) < l) <= tail``, ``u`` the smallest with ``P(Binomial(n, q) >= u)
+    <= tail``, ``tail = (1 - confidence) / 2``. Censored runs as in :func:`median_interval`; too few
+    runs for either end: "too few seeds"."""
+    if not 0.0 < q < 1.0:
+        raise ValueError(f"q must be in (0, 1), got {q}")
+    x = np.asarray(values, dtype=float)
+    flags = np.zeros(x.size, dtype=bool) if censored is None else np.asarray(censored, dtype=bool)
+    if x.size == 0 or flags.size != x.size:
+        raise ValueError(f"quantile_interval needs one censored flag per value, got {x.size} values, {flags.size} flags")
+    n, tail = x.size, (1.0 - confidence) / 2
+    pmf = [math.comb(n, k) * q**k * (1 - q) ** (n - k) for k in range(n + 1)]
+    below = np.cumsum([0.0, *pmf])  # below[j] = P(B < j)
+    lows = [j for j in range(1, n + 1) if below[j] <= tail]
+    highs = [u for u in range(1, n + 1) if 1.0 - below[u] <= tail]  # P(B >= u)
+    estimate = float(np.quantile(x, q, method="lower"))
+    if not lows or not highs:
+        return Interval(estimate, 0.0, math.inf, "too few seeds")
+    upper = np.sort(np.where(flags, math.inf, x))
+    return Interval(estimate, float(np.sort(x)[max(lows) - 1]), float(upper[min(highs) - 1]))
+
+
 def ratio_interval(a: Sequence[float], b: Sequence[float], a_censored: Sequence[bool] | None = None,
                    b_censored: Sequence[bool] | None = None, confidence: float = CONFIDENCE) -> Interval:
     """Interval of ``median(a) / median(b)`` for positive values (e.g. learning times), censoring respected.
@@ -203,6 +270,20 @@ def judge(interval: Interval | None, above: float | None = None, below: float | 
     if above is not None:
         return Verdict(AGREES if low > above else DISAGREES if high < above else NOT_SEPARABLE, interval)
     return Verdict(AGREES if high < below else DISAGREES if low > below else NOT_SEPARABLE, interval)
+
+
+def combine(parts: Sequence[Verdict], reason: str = "") -> Verdict:
+    """The verdict on a claim made of ``parts`` (each judged by :func:`judge`): agrees when every
+    part agrees, disagrees when any part disagrees, cannot be judged when a part cannot (and none
+    disagrees), else not separable. ``reason`` (e.g. which part decided) is kept with it."""
+    if not parts:
+        return Verdict(CANNOT_BE_JUDGED, None, reason or "nothing to judge")
+    verdicts = [p.verdict for p in parts]
+    for outcome in (DISAGREES, CANNOT_BE_JUDGED, NOT_SEPARABLE):
+        if outcome in verdicts:
+            why = reason or next(p.reason for p in parts if p.verdict == outcome)
+            return Verdict(outcome, None, why)
+    return Verdict(AGREES, None, reason)
 
 
 def evidence_key(results: Iterable[Any]) -> str:

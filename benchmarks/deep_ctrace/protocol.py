@@ -12,14 +12,14 @@ Settings: ``tuned`` is the domain's own entry of rl-zoo3's DQN table (``RL_ZOO_D
 rl-zoo3's ``dqn.yml`` and compared with the installed file by a test), run length included. The
 domains of this package keep the settings they were first run with: ``zoo`` (rl-zoo3's CartPole-v1
 entry, on every domain) and ``sb3`` (SB3's DQN defaults with the budget rule of
-``benchmarks/deep_baselines.py``).
+``benchmarks/common/deep_baselines.py``).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from benchmarks.deep_baselines import deep_hyperparameters
+from benchmarks.common.deep_baselines import deep_hyperparameters
 from sb3_traces.ctrace_dqn.zoo_settings import RL_ZOO_DQN, RL_ZOO_DQN_CARTPOLE
 from sb3_traces.sweep import make_grid
 

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.common.markdown import markdown_table
+from benchmarks.common.worker_time import worker_seconds, worker_time
 from benchmarks.deep_ctrace.analysis import (
     EPISODIC_MEASURES,
     comparison_table,
@@ -159,7 +160,6 @@ def own_sections(records: list[dict[str, Any]], out: Path) -> list[str]:
 def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
     """Write ``report.md`` and its figures into ``out``; return the text."""
     cpu_hours = sum(r["result"]["cpu_s"] for r in records) / 3600
-    wall_hours = sum(r["elapsed_s"] for r in records) / 3600
     suite = [r for r in records if r["key"]["settings"]["hyper"] == "tuned"]
     suite_cpu = sum(r["result"]["cpu_s"] for r in suite) / 3600
     earlier = [r for r in records if "determinism" not in r["result"]]
@@ -191,9 +191,9 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
         "the spread over that agent's evaluation episodes, not over runs, so they are a reference point, not "
         "an interval to compare with.",
         "",
-        f"Cost: {len(records)} runs, {cpu_hours:.2f} CPU-hours ({wall_hours:.2f} worker-hours of wall-clock on a "
-        f"shared 2-core machine); the suite at rl-zoo3's tuned settings: {len(suite)} runs, {suite_cpu:.2f} "
-        f"CPU-hours. Command: `python -m benchmarks.deep_ctrace --scale {scale}`; the larger grid (every "
+        f"Cost: {len(records)} runs, {cpu_hours:.2f} CPU-hours ({worker_time(worker_seconds(records))} of "
+        f"wall-clock on a shared 2-core machine); the suite at rl-zoo3's tuned settings: {len(suite)} runs, "
+        f"{suite_cpu:.2f} CPU-hours ({worker_time(worker_seconds(suite))}). Command: `python -m benchmarks.deep_ctrace --scale {scale}`; the larger grid (every "
         "learner on every suite domain, 10 seeds): `--scale full`. Raw results: `results.jsonl`.",
         "",
         "Determinism: every run sets torch to one intra-op thread and deterministic algorithms and records "
@@ -219,7 +219,7 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
     if own:
         lines += ["## The package's own domains (rl-zoo3's CartPole-v1 settings or SB3's defaults)", "",
                   "Settings: **SB3 defaults** (with the target-network and warm-up budget rule of "
-                  "`benchmarks/deep_baselines.py`) or **rl-zoo3 CartPole** (rl-zoo3's tuned DQN settings for "
+                  "`benchmarks/common/deep_baselines.py`) or **rl-zoo3 CartPole** (rl-zoo3's tuned DQN settings for "
                   "CartPole-v1, on every domain), each used by DQN and the trace learners alike.", "", *own]
     if scale == "paper" and DISCUSSION.exists():
         lines += [DISCUSSION.read_text().strip(), ""]
