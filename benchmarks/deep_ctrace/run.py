@@ -24,7 +24,7 @@ import torch
 from stable_baselines3.common.monitor import Monitor
 
 from benchmarks.deep_ctrace.protocol import CURVE_BINS, EPISODE_STEPS, EVAL_EPISODES, HEXAPOD, NONMARKOV, NOISY_CARTPOLE
-from benchmarks.hexapod import EVAL_STEPS
+from benchmarks.hexapod.protocol import EVAL_STEPS
 from benchmarks.hexapod.rollouts import ForwardMickeys, per_window
 from benchmarks.nonmarkov.protocol import BLOCK, TRIAL_STEPS
 from benchmarks.nonmarkov.run import greedy_policy

@@ -2,7 +2,3 @@
 settings rule in ``rule``) -> ``run`` (the sweep; ``rollouts``, ``gait_values``, ``best_box``,
 ``markov``) -> ``analysis`` and ``criteria`` -> ``report`` and ``figures`` (``report.summary`` is its
 section of REPORT.md). Run with ``python -m benchmarks.hexapod``."""
-
-# the name the deep benchmark (benchmarks/deep_ctrace.py) imports from here, until it imports it
-# from its module
-from benchmarks.hexapod.protocol import EVAL_STEPS  # noqa: F401
