@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from sb3_traces.common import exploration as scale_free
+from sb3_traces.common import scale_free
 from sb3_traces.common.validation import check_epsilon, check_gamma, check_learning_rate, check_relative_temperature
 
 
