@@ -39,6 +39,7 @@ ENTRY_POINTS: dict[str, list[list[str]]] = {
         ["sb3-traces", "enjoy", "walker.zip", "Hexapod-v0", "--episodes", "1", "--max-steps", "10", "--record", "walk.mp4"],
     ],
     "evdev": [["python", "-c", "from sb3_traces.hardware import find_mice; print('mice:', find_mice())"]],
+    "box2d": [["python", "-c", "import gymnasium as gym; import sb3_traces; gym.make('LunarLander-v3').reset(seed=0); print('lunar lander ok')"]],
     "test": [["python", "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider", str(ROOT / "tests")]],
 }
 
