@@ -8,6 +8,8 @@ id                           observation            actions     max_episode_step
 ``NonMarkov-v0``             Discrete(4)            Discrete(2) none (2-step trials)
 ``Hexapod-v0``               Discrete(1024)         Discrete(4) 1,000 (reporting)
 ``HexapodContinuous-v0``     Box(6) float32         Discrete(4) 1,000 (reporting)
+``HexapodPhysics-v0``        Discrete(1024)         Discrete(4) 1,000 (reporting)
+``HexapodPhysicsContinuous`` Box(33) float32        Discrete(4) 1,000 (reporting)
 ===========================  =====================  ==========  ==================
 
 ``gymnasium.make(id, max_episode_steps=-1)`` removes a time limit. ``DiscretizeObservation`` puts
@@ -43,6 +45,17 @@ register_env(
     max_episode_steps=HEXAPOD_MAX_EPISODE_STEPS,
     kwargs={"continuous_observation": True},
 )
+register_env(  # the MuJoCo robot; imported (with mujoco) only when made
+    "HexapodPhysics-v0",
+    "sb3_traces.envs.hexapod_physics.env:HexapodPhysicsEnv",
+    max_episode_steps=HEXAPOD_MAX_EPISODE_STEPS,
+)
+register_env(
+    "HexapodPhysicsContinuous-v0",
+    "sb3_traces.envs.hexapod_physics.env:HexapodPhysicsEnv",
+    max_episode_steps=HEXAPOD_MAX_EPISODE_STEPS,
+    kwargs={"continuous_observation": True},
+)
 
 #: Every id this module registers (bare form; each also exists as ``sb3_traces/<id>``).
 ENV_IDS = (
@@ -51,6 +64,8 @@ ENV_IDS = (
     "NonMarkov-v0",
     "Hexapod-v0",
     "HexapodContinuous-v0",
+    "HexapodPhysics-v0",
+    "HexapodPhysicsContinuous-v0",
 )
 
 __all__ = [

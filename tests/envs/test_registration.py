@@ -17,6 +17,8 @@ EXPECTED_LIMITS = {
     "NonMarkov-v0": None,
     "Hexapod-v0": 1000,
     "HexapodContinuous-v0": 1000,
+    "HexapodPhysics-v0": 1000,
+    "HexapodPhysicsContinuous-v0": 1000,
 }
 
 
