@@ -25,20 +25,23 @@ from sb3_traces.envs.hexapod.constants import N_ACTIONS
 MIN_GAIN = 1e-3
 
 
-def evaluate_table(table: np.ndarray, seeds, steps: int) -> tuple[float, Counter]:
-    """``(mean forward mickeys per 100 steps, visits per box)`` of the lookup table over ``seeds``."""
+def evaluate_table(table: np.ndarray, seeds, steps: int, env_kwargs: dict[str, Any] | None = None
+                   ) -> tuple[float, Counter]:
+    """``(mean forward mickeys per 100 steps, visits per box)`` of the lookup table over ``seeds``
+    (``env_kwargs``: ``roll_out``'s env options, e.g. another ``env_id``)."""
     scores, visits = [], Counter()
     for seed in seeds:
-        trajectory = roll_out(table_policy(table), steps, int(seed))
+        trajectory = roll_out(table_policy(table), steps, int(seed), env_kwargs=env_kwargs)
         scores.append(per_window(trajectory.forward, steps).mean())
         visits.update(trajectory.boxes[:-1].tolist())
     return float(np.mean(scores)), visits
 
 
-def hill_climb(start: np.ndarray, seeds, steps: int, passes: int, boxes: int) -> dict[str, Any]:
+def hill_climb(start: np.ndarray, seeds, steps: int, passes: int, boxes: int,
+               env_kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
     """First-improvement hill climbing from ``start`` (module docstring)."""
     table = np.array(start, dtype=np.int64)
-    score, visits = evaluate_table(table, seeds, steps)
+    score, visits = evaluate_table(table, seeds, steps, env_kwargs)
     start_score, changes = score, []
     for _ in range(passes):
         improved = False
@@ -48,7 +51,7 @@ def hill_climb(start: np.ndarray, seeds, steps: int, passes: int, boxes: int) ->
                     continue
                 candidate = table.copy()
                 candidate[box] = action
-                candidate_score, candidate_visits = evaluate_table(candidate, seeds, steps)
+                candidate_score, candidate_visits = evaluate_table(candidate, seeds, steps, env_kwargs)
                 if candidate_score > score * (1.0 + MIN_GAIN):
                     table, score, visits, improved = candidate, candidate_score, candidate_visits, True
                     changes.append({"box": int(box), "action": action, "score": candidate_score})
@@ -57,17 +60,20 @@ def hill_climb(start: np.ndarray, seeds, steps: int, passes: int, boxes: int) ->
     return {"policy": policy_string(table), "score": score, "start_score": start_score, "changes": changes}
 
 
-def find_best_box_policy(path: Path, starts: list[np.ndarray], config: dict[str, Any]) -> dict[str, Any]:
+def find_best_box_policy(path: Path, starts: list[np.ndarray], config: dict[str, Any],
+                         env_kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
     """The best of the hill climbs from ``starts``, cached in ``path`` (JSON) for these starts and
     this search configuration; ``{"policy", "score", "start", "searches"}``."""
     request = {"starts": [policy_string(s) for s in starts], "config": {k: list(v) if isinstance(v, tuple) else v
                                                                         for k, v in config.items()}}
+    if env_kwargs:
+        request["env"] = env_kwargs
     if path.exists():
         cached = json.loads(path.read_text())
         if cached.get("request") == request:
             return cached
     searches = [hill_climb(policy_from_string(text), config["seeds"], config["steps"], config["passes"],
-                           config["boxes"]) for text in request["starts"]]
+                           config["boxes"], env_kwargs) for text in request["starts"]]
     best = max(range(len(searches)), key=lambda i: searches[i]["score"])
     result = {"policy": searches[best]["policy"], "score": searches[best]["score"], "start": best,
               "searches": searches, "request": request}

@@ -1,0 +1,1 @@
+"""What every experiment shares: statistics, the verdict rule, Markdown tables, the command line."""

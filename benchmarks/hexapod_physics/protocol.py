@@ -1,0 +1,85 @@
+"""Experiment 3 on the MuJoCo hexapod: the protocol, fixed before any learner ran on the robot.
+
+The same protocol and rule as ``Hexapod-v0``'s (``benchmarks.hexapod``), sized to complete on
+a shared two-core machine in about an hour (this robot costs ~3-5 ms of CPU a step, some 30 times
+the kinematic simulator's):
+
+- **Runs**: continuing (no resets, as the paper's robot walked), learning factor 0.5, Boltzmann
+  exploration, 7,500 steps per reported run (three quarters of the paper's "first hour"; its
+  "about 5,000 steps" threshold, 5,000 + 50 %, is the run's end), greedy checkpoints at 2,500,
+  5,000 and 7,500 (1,000 steps each, no exploration, no learning).
+- **The grid** (both learners alike): q_init = m x ``REWARD_UNIT`` / (1 - gamma) for m in 0, 1;
+  T = t x ``REWARD_UNIT`` for t in 0.16, 0.5 (the kinematic robot's rule chose 0.048 and 0.16;
+  its quick look here favoured the larger); gamma in 0.9, 0.95. ``REWARD_UNIT`` is this robot's
+  gait's reward per step, measured on the gait alone before any learner ran.
+- **The rule** (``hexapod_rule``, unchanged): each learner its best grid cell on the tuning seed
+  100 by the mean on-line forward mickeys per 100 steps over 3,000-step runs (one seed and short
+  runs, for cost, the same for both learners). Each learner then runs at its own chosen cell on
+  the reported seeds 0-9: the comparison is rule against rule, as the kinematic report's
+  "rule, continuing" rows.
+- **References** (seeds 0-2): the deterministic gait, the gait under each chosen cell's
+  exploration over its own values (``gait_values``), random actions, the best box policy by hill
+  climbing; SB3's PPO and DQN on ``HexapodPhysicsContinuous-v0`` at their project defaults
+  (``deep_baselines``, seeds 0-1).
+- **How non-Markov the boxes are** (``markov``): the report's measure on ``Hexapod-v0``, its
+  loaded-servos variant and this robot side by side, same behaviours, same sample sizes
+  (20,000 steps each).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from sb3_traces.envs.hexapod.constants import LOADED_SERVOS
+
+ENV_ID = "HexapodPhysics-v0"
+DEEP_ENV_ID = "HexapodPhysicsContinuous-v0"
+#: the gait's reward per step on this robot (forward less lateral mickeys), measured over 300 steps
+#: of the gait (143: 155 forward, 12 lateral) before any learner ran; the unit of q_init and T
+REWARD_UNIT = 143.0
+LEARNING_RATE = 0.5
+MODEL_SEED = 7  # seed of the data behind the gait's values
+#: the envs whose boxes are measured side by side: label -> env options of ``roll_out``
+MARKOV_ENVS = {
+    "Hexapod-v0": {"env_id": "Hexapod-v0"},
+    "Hexapod-v0, loaded servos": {"env_id": "Hexapod-v0", "params": LOADED_SERVOS},
+    "HexapodPhysics-v0": {"env_id": ENV_ID},
+}
+#: the gait's reward per step on each measured env (the unit of its Boltzmann temperature)
+MARKOV_REWARD_UNITS = {"Hexapod-v0": 62.0, "Hexapod-v0, loaded servos": 62.0, "HexapodPhysics-v0": REWARD_UNIT}
+
+SCALES: dict[str, dict[str, Any]] = {
+    "quick": {"steps": 600, "tuning_steps": 400, "seeds": range(2), "tuning_seeds": range(100, 101),
+              "q_multiples": (1.0,), "relative_temperatures": (0.16, 0.5), "gammas": (0.9,),
+              "checkpoints": (300, 600), "reference_seeds": range(2), "model_steps": 1_000,
+              "deep": ("dqn", "ppo"), "deep_seeds": range(1), "deep_steps": 600,
+              "markov_steps": 2_000, "markov_relative_temperature": 0.16,
+              "hill_climb": {"seeds": (0,), "steps": 200, "passes": 1, "boxes": 2}},
+    "paper": {"steps": 7_500, "tuning_steps": 3_000, "seeds": range(10), "tuning_seeds": range(100, 101),
+              "q_multiples": (0.0, 1.0), "relative_temperatures": (0.16, 0.5), "gammas": (0.9, 0.95),
+              "checkpoints": (2_500, 5_000, 7_500), "reference_seeds": range(3), "model_steps": 5_000,
+              "deep": ("dqn", "ppo"), "deep_seeds": range(2), "deep_steps": 7_500,
+              "markov_steps": 20_000, "markov_relative_temperature": 0.16,
+              "hill_climb": {"seeds": (0,), "steps": 500, "passes": 1, "boxes": 6}},
+}
+
+
+def q_init_for(multiple: float, gamma: float) -> float:
+    """The initial Q of every entry: ``multiple * REWARD_UNIT / (1 - gamma)``."""
+    return float(multiple) * REWARD_UNIT / (1.0 - float(gamma))
+
+
+def learner_settings(multiple: float, relative_temperature: float, gamma: float, steps: int,
+                     checkpoints) -> dict[str, Any]:
+    """A learner run's settings (``benchmarks.hexapod.run_learner``'s layout) on this robot."""
+    return {"steps": int(steps), "protocol": "continuing", "env": {"env_id": ENV_ID},
+            "q_init_multiple": float(multiple), "checkpoints": [int(c) for c in checkpoints],
+            "hyper": {"learning_rate": LEARNING_RATE, "gamma": float(gamma),
+                      "temperature": float(relative_temperature) * REWARD_UNIT,
+                      "q_init": q_init_for(multiple, gamma)}}
+
+
+def grid_settings(config: dict[str, Any], steps: int, checkpoints) -> list[dict[str, Any]]:
+    """Learner settings of every (q_init multiple, T, gamma) cell of the grid."""
+    return [learner_settings(m, t, g, steps, checkpoints) for m in config["q_multiples"]
+            for t in config["relative_temperatures"] for g in config["gammas"]]

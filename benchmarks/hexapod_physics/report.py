@@ -1,0 +1,195 @@
+"""The physics hexapod's report: ``report.md``, its figures and GIFs, and a section for REPORT.md.
+
+``write_report`` is called by ``run.run`` with every stage's records; ``report_section(out)``
+reads the summary it saved (``summary.json``) and returns the few paragraphs REPORT.md carries.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from benchmarks.common.markdown import markdown_table
+from benchmarks.common.verdicts import mean_interval
+from benchmarks.hexapod_analysis import LEARNERS
+from benchmarks.hexapod_figures import LEARNER_LABELS, figure_five
+from benchmarks.hexapod_physics.analysis import reference_levels, rule_claims, verdict_text
+from benchmarks.hexapod_physics.protocol import MARKOV_ENVS, REWARD_UNIT
+from benchmarks.hexapod_rollouts import GAIT_TABLE, policy_from_string
+from benchmarks.hexapod_rule import setting_label
+
+CLAIMS = {"faster": "C-Trace learns faster than QL (on-line, first 10,000 steps)",
+          "about_5000": "C-Trace comparable to the gait in about 5,000 steps (over half the runs by 7,500)",
+          "much_less": "QL much less successful (on-line, whole run; much = 10 % of the gait)"}
+GIF_STEPS = 36
+
+
+def _mean_pm(values) -> str:
+    interval = mean_interval(list(values))
+    if interval.undecided:
+        return f"{interval.estimate:,.0f}"
+    return f"{interval.estimate:,.0f} ± {(interval.high - interval.low) / 2:,.0f}"
+
+
+def _cell_label(cell) -> str:
+    multiple, temperature, gamma = cell
+    return f"{setting_label(cell)} (T = {temperature / REWARD_UNIT:.2f} r)"
+
+
+def markov_rows(markov: list[dict[str, Any]]) -> list[list[str]]:
+    """One row per (env, behaviour): the shares the history explains, previous box and position."""
+    rows = []
+    order = list(MARKOV_ENVS)
+    for record in sorted(markov, key=lambda r: (order.index(r["key"]["settings"]["env_label"]),
+                                                r["key"]["settings"]["behaviour"])):
+        settings, result = record["key"]["settings"], record["result"]
+        behaviour = ("random actions" if settings["behaviour"] == "random"
+                     else f"gait under Boltzmann, T = {settings['relative_temperature']:g} r")
+        previous, position = result["previous_box"], result["position_in_box"]
+        rows.append([settings["env_label"], behaviour, f"{settings['steps']:,}",
+                     f"{previous['next_box']['share']:.3f}", f"{previous['reward']['corrected']:.3f}",
+                     f"{previous['return']['corrected']:.3f}", f"{position['return']['corrected']:.3f}"])
+    return rows
+
+
+MARKOV_HEADER = ["robot", "behaviour", "steps", "next box: share of H(S'|box, action) the previous (box, action) "
+                 "explains", "reward: variance share (previous)", "return: variance share (previous)",
+                 "return: variance share (position inside the box)"]
+
+
+def _gifs(out: Path, best_greedy: str | None) -> list[str]:
+    """GIFs of the gait and of a learnt greedy policy (skipped with a note if no OpenGL)."""
+    import imageio.v2 as imageio
+
+    from sb3_traces.envs.hexapod_physics.env import HexapodPhysicsEnv
+
+    made = []
+    tables = [("gait", GAIT_TABLE)] + ([("learnt", policy_from_string(best_greedy))] if best_greedy else [])
+    for name, table in tables:
+        path = out / f"{name}.gif"
+        env = HexapodPhysicsEnv(render_mode="rgb_array")
+        obs, _ = env.reset(seed=0)
+        try:
+            frames = [env.render()]
+        except Exception as exc:  # no off-screen OpenGL here
+            return [f"(no GIFs: MuJoCo could not render off-screen here: {type(exc).__name__})"]
+        for _ in range(GIF_STEPS):
+            obs, *_ = env.step(int(table[obs]))
+            frames.append(env.render())
+        env.close()
+        imageio.mimsave(path, frames, duration=1000 * env.robot.params["control_period"], loop=0)
+        made.append(f"![{name}]({path.name})")
+    return made
+
+
+def write_report(stages: dict[str, list[dict[str, Any]]], rules: dict[str, Any], best: dict[str, Any] | None,
+                 config: dict[str, Any], scale: str, out: Path) -> None:
+    """``report.md``, ``curves.png``, the GIFs and ``summary.json`` in ``out``."""
+    levels = reference_levels(stages["references"])
+    plain = levels["plain"]
+    gait = float(np.mean(plain["gait"])) if plain.get("gait") else float("nan")
+    lines = [f"# Experiment 3 on the MuJoCo hexapod ({scale} scale)", "",
+             "C-Trace against 1-step Q-learning on `HexapodPhysics-v0`: the kinematic hexapod's boxes, reflexes, "
+             "actions and reward on a rigid-body robot (MuJoCo), whose boxes encode what the controller commanded "
+             "and hide the body's motion, each leg's lag under load, contacts and slip. "
+             f"Continuing runs of {config['steps']:,} steps, learning factor 0.5, Boltzmann exploration; q_init, T "
+             f"and gamma by the kinematic experiment's rule on tuning seeds {min(config['tuning_seeds'])}-"
+             f"{max(config['tuning_seeds'])} ({config['tuning_steps']:,}-step runs) from the grid m in "
+             f"{', '.join(f'{m:g}' for m in config['q_multiples'])} (q_init = m x {REWARD_UNIT:g} / (1 - γ), "
+             f"{REWARD_UNIT:g} being the gait's reward per step), T in "
+             f"{', '.join(f'{t:g}' for t in config['relative_temperatures'])} x {REWARD_UNIT:g}, γ in "
+             f"{', '.join(f'{g:g}' for g in config['gammas'])}; reported seeds {min(config['seeds'])}-"
+             f"{max(config['seeds'])}. Values: nett forward mickeys per 100 steps, mean ± 95 % Student-t half-width "
+             "over seeds. The model's constants were fixed from physical reasoning and the gait references before "
+             "any learner ran.", ""]
+    lines += ["## References", ""]
+    ref_rows = [[name, _mean_pm(plain[name]), len(plain[name])] for name in ("gait", "random", "best_box")
+                if plain.get(name)]
+    ref_rows += [[f"gait under Boltzmann, T {t:g}, γ {g:g}", _mean_pm(v), len(v)]
+                 for (t, g), v in sorted(levels["matched"].items())]
+    lines += [markdown_table(["reference", "on-line mickeys / 100 steps", "seeds"], ref_rows), ""]
+    if best is not None:
+        lines += [f"Best box policy: hill climbing from the gait and the two fastest learnt greedy tables "
+                  f"(search score {best['score']:,.0f}); evaluated afresh above as `best_box`.", ""]
+    summary: dict[str, Any] = {"scale": scale, "gait": gait, "references": {k: float(np.mean(v)) for k, v in plain.items()}}
+    if rules.get("per_learner"):
+        lines += ["## The rule's choice (tuning seeds)", ""]
+        lines += [f"- {LEARNER_LABELS[name]}: {_cell_label(cell)}" for name, cell in rules["per_learner"].items()]
+        lines += [f"- shared: {_cell_label(rules['shared'])} (worst share of a learner's best: "
+                  f"{rules['shared_worst']:.2f})", ""]
+        tuning_rows = [[_cell_label(cell)] + [f"{rules['scores'][name][cell]:,.0f}" for name in LEARNERS]
+                       for cell in sorted(rules["scores"]["ctrace"])]
+        lines += [markdown_table(["cell", "C-Trace tuning score", "QL tuning score"], tuning_rows), ""]
+        summary["rules"] = {name: list(cell) for name, cell in rules["per_learner"].items()}
+    judged = rule_claims(stages["grid"], levels) if plain.get("gait") and stages["grid"] else None
+    if judged is not None:
+        lines += ["## Results on the reported seeds (each learner at its own rule cell)", ""]
+        result_rows = []
+        for name in LEARNERS:
+            runs = judged["runs"][name]
+            result_rows.append([LEARNER_LABELS[name], _cell_label(runs[0]["cell"]),
+                                _mean_pm(r["online_whole"] for r in runs), _mean_pm(r["greedy_last"] for r in runs),
+                                f"{np.mean([r['non_policy_share'] for r in runs]):.1%}",
+                                f"{judged['by_7500'][name]}/{len(runs)}"])
+        lines += [markdown_table(["learner", "cell", "on-line (whole run)", "greedy at the end",
+                                  "non-policy actions", "comparable by 7,500"], result_rows), ""]
+        lines += ["## The paper's claims (the one verdict rule on each 95 % interval)", ""]
+        lines += [markdown_table(["claim", "verdict (interval)"],
+                                 [[CLAIMS[c], verdict_text(judged["claims"][c])] for c in CLAIMS]), ""]
+        summary["claims"] = {c: str(judged["claims"][c].verdict) for c in CLAIMS}
+        summary["results"] = {row[0]: row[1:] for row in result_rows}
+        matched_lines = [(f"gait under T {t:g}, γ {g:g}", float(np.mean(v)), {"color": "grey", "linestyle": ":"})
+                         for (t, g), v in sorted(levels["matched"].items())]
+        panel = {"title": "each learner at its rule cell",
+                 "curves": {name: [r["result"]["curve"] for r in stages["grid"] if r["key"]["algorithm"] == name]
+                            for name in LEARNERS},
+                 "lines": [("gait", gait, {"color": "black", "linestyle": "--"})] + matched_lines}
+        figure_five([panel], out / "curves.png", config["steps"])
+        lines += ["![learning curves](curves.png)", ""]
+    if stages["deep"]:
+        lines += ["## SB3 baselines on `HexapodPhysicsContinuous-v0` (Box(33) proprioception, 1,000-step episodes)", ""]
+        deep_rows = []
+        for name in sorted({r["key"]["algorithm"] for r in stages["deep"]}):
+            runs = [r["result"] for r in stages["deep"] if r["key"]["algorithm"] == name]
+            deep_rows.append([name.upper(), _mean_pm(r["online_mean"] for r in runs),
+                              _mean_pm(r["greedy_eval"] for r in runs), len(runs)])
+        lines += [markdown_table(["algorithm", "on-line", "deterministic policy, 1,000 steps", "seeds"], deep_rows), ""]
+        summary["deep"] = {row[0]: row[1] for row in deep_rows}
+    if stages["markov"]:
+        lines += ["## How non-Markov are the boxes?", "",
+                  "The kinematic experiment's measure (`benchmarks/hexapod_markov.py`): within a (box, action), the "
+                  "share of the next box's uncertainty and of the reward's and discounted return's (γ 0.9) "
+                  "variance that the previous (box, action) explains, less a within-context permutation baseline; "
+                  "the last column is the same share explained by where the encoded positions sit inside their box "
+                  "(what the box rounds away). The paper's non-Markov decision problem gives 1.00.", "",
+                  markdown_table(MARKOV_HEADER, markov_rows(stages["markov"])), ""]
+        summary["markov"] = markov_rows(stages["markov"])
+    best_greedy = None
+    if stages["grid"]:
+        best_greedy = max(stages["grid"], key=lambda r: r["result"]["greedy"][-1])["result"]["greedy_policy"]
+    lines += ["## The robot", ""] + _gifs(out, best_greedy) + [""]
+    (out / "report.md").write_text("\n".join(lines))
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str) + "\n")
+
+
+def report_section(out: Path) -> str:
+    """The physics hexapod's section of REPORT.md, from ``out/summary.json`` (empty if not run)."""
+    path = Path(out) / "summary.json"
+    if not path.exists():
+        return ""
+    summary = json.loads(path.read_text())
+    lines = ["## Experiment 3 on the MuJoCo hexapod (`HexapodPhysics-v0`)", "",
+             f"The gait walks {summary['gait']:,.0f} mickeys per 100 steps on the rigid-body robot. "
+             "Full report: [hexapod_physics/report.md](hexapod_physics/report.md).", ""]
+    for learner, row in summary.get("results", {}).items():
+        lines.append(f"- {learner} at its rule cell ({row[0]}): on-line {row[1]}, greedy at the end {row[2]}.")
+    for claim, verdict in summary.get("claims", {}).items():
+        lines.append(f"- {CLAIMS[claim]}: **{verdict}**.")
+    if summary.get("markov"):
+        lines += ["", "History dependence of the boxes (share of the return's variance within a (box, action) that "
+                  "the previous (box, action) explains): "
+                  + "; ".join(f"{row[0]}, {row[1]}: {row[5]}" for row in summary["markov"]) + "."]
+    return "\n".join(lines) + "\n"
