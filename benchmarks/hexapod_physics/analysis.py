@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.common.verdicts import Verdict, difference_interval, judge, mean_interval
+from benchmarks.common.verdicts import AGREES, Verdict, difference_interval, judge, mean_interval
 from benchmarks.hexapod_analysis import ABOUT_5000, FIRST_HOUR_STEPS, LEARNERS, MUCH
 from benchmarks.hexapod_criteria import COMPARABLE_SHARE, comparable_step, first_greedy_step, first_held_step
 from benchmarks.hexapod_rollouts import WINDOW
@@ -66,10 +66,15 @@ def rule_claims(grid: list[dict[str, Any]], levels: dict[str, Any]) -> dict[str,
     ctrace, ql = runs["ctrace"], runs["qlearning"]
     by_end = {name: [r["comparable_step"] is not None and r["comparable_step"] <= ABOUT_5000 for r in runs[name]]
               for name in LEARNERS}
+    about_5000 = judge(mean_interval([float(x) for x in by_end["ctrace"]]), above=0.5)
+    run_end = min(len(r["result"]["curve"]) for r in grid) * WINDOW
+    if run_end < ABOUT_5000 and about_5000.verdict != AGREES:  # runs stop before the claim's threshold
+        about_5000 = judge(about_5000.interval, above=0.5,
+                           cannot=f"the runs end at {run_end:,} steps, before the {ABOUT_5000:,} threshold")
     claims = {
         "faster": judge(difference_interval([r["online_first_hour"] for r in ctrace],
                                             [r["online_first_hour"] for r in ql]), above=0.0),
-        "about_5000": judge(mean_interval([float(x) for x in by_end["ctrace"]]), above=0.5),
+        "about_5000": about_5000,
         "much_less": judge(difference_interval([r["online_whole"] for r in ctrace], [r["online_whole"] for r in ql]),
                            above=MUCH * gait),
     }

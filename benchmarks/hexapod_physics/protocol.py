@@ -1,19 +1,20 @@
 """Experiment 3 on the MuJoCo hexapod: the protocol, fixed before any learner ran on the robot.
 
 The same protocol and rule as ``Hexapod-v0``'s (``benchmarks.hexapod``), sized to complete on
-a shared two-core machine in about an hour (this robot costs ~3-5 ms of CPU a step, some 30 times
-the kinematic simulator's):
+a shared, heavily loaded two-core machine within the session (this robot costs ~3 ms of CPU a
+step, about 160 times the kinematic simulator's, and the runs had a small share of the CPU):
 
 - **Runs**: continuing (no resets, as the paper's robot walked), learning factor 0.5, Boltzmann
-  exploration, 7,500 steps per reported run (three quarters of the paper's "first hour"; its
-  "about 5,000 steps" threshold, 5,000 + 50 %, is the run's end), greedy checkpoints at 2,500,
-  5,000 and 7,500 (1,000 steps each, no exploration, no learning).
+  exploration, 5,000 steps per reported run (half the paper's "first hour": its first claim is
+  judged over these 5,000 steps, and its "about 5,000 steps" one by the run's end, stricter than
+  the kinematic report's 7,500), greedy checkpoints at 2,500 and 5,000 (1,000 steps each, no
+  exploration, no learning).
 - **The grid** (both learners alike): q_init = m x ``REWARD_UNIT`` / (1 - gamma) for m in 0, 1;
   T = t x ``REWARD_UNIT`` for t in 0.16, 0.5 (the kinematic robot's rule chose 0.048 and 0.16;
   its quick look here favoured the larger); gamma in 0.9, 0.95. ``REWARD_UNIT`` is this robot's
   gait's reward per step, measured on the gait alone before any learner ran.
 - **The rule** (``hexapod_rule``, unchanged): each learner its best grid cell on the tuning seed
-  100 by the mean on-line forward mickeys per 100 steps over 3,000-step runs (one seed and short
+  100 by the mean on-line forward mickeys per 100 steps over 2,000-step runs (one seed and short
   runs, for cost, the same for both learners). Each learner then runs at its own chosen cell on
   the reported seeds 0-9: the comparison is rule against rule, as the kinematic report's
   "rule, continuing" rows.
@@ -55,10 +56,10 @@ SCALES: dict[str, dict[str, Any]] = {
               "deep": ("dqn", "ppo"), "deep_seeds": range(1), "deep_steps": 600,
               "markov_steps": 2_000, "markov_relative_temperature": 0.16,
               "hill_climb": {"seeds": (0,), "steps": 200, "passes": 1, "boxes": 2}},
-    "paper": {"steps": 7_500, "tuning_steps": 3_000, "seeds": range(10), "tuning_seeds": range(100, 101),
+    "paper": {"steps": 5_000, "tuning_steps": 2_000, "seeds": range(10), "tuning_seeds": range(100, 101),
               "q_multiples": (0.0, 1.0), "relative_temperatures": (0.16, 0.5), "gammas": (0.9, 0.95),
-              "checkpoints": (2_500, 5_000, 7_500), "reference_seeds": range(3), "model_steps": 5_000,
-              "deep": ("dqn", "ppo"), "deep_seeds": range(2), "deep_steps": 7_500,
+              "checkpoints": (2_500, 5_000), "reference_seeds": range(3), "model_steps": 5_000,
+              "deep": ("dqn", "ppo"), "deep_seeds": range(2), "deep_steps": 5_000,
               "markov_steps": 20_000, "markov_relative_temperature": 0.16,
               "hill_climb": {"seeds": (0,), "steps": 500, "passes": 1, "boxes": 6}},
 }

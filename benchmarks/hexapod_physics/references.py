@@ -8,14 +8,20 @@
   model (contacts, mouse signs), not the controller.
 - **Standing**: "trigger neither" after its first stroke.
 - **Time-step convergence**: the gait's score at the model's time step and at half of it.
+
+``python -m benchmarks.hexapod_physics.references`` writes ``references.md``.
 """
 
 from __future__ import annotations
 
+import argparse
+import json
+from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
 
+from benchmarks.experiment_cli import RESULTS_ROOT
 from sb3_traces.envs.hexapod_gait import alternating_tripod_gait
 from sb3_traces.envs.hexapod_physics.constants import PARAMETERS
 from sb3_traces.envs.hexapod_physics.env import HexapodPhysicsEnv
@@ -77,3 +83,42 @@ def gait_references(steps: int, seeds) -> dict[str, Any]:
     summary = {name: float(np.mean(values)) for name, values in rows.items()}
     summary["timestep_change"] = abs(summary["gait_half_timestep"] - summary["gait"]) / abs(summary["gait"])
     return {"per_seed": rows, "mean": summary, "steps": steps, "timestep": PARAMETERS["timestep"][0]}
+
+
+def write(result: dict[str, Any], out: Path) -> Path:
+    """``references.md`` (and ``references.json``) in ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "references.json").write_text(json.dumps(result, indent=1) + "\n")
+    mean, rows = result["mean"], result["per_seed"]
+    seeds = len(rows["gait"])
+    text = (
+        "# The physics hexapod's fixed references\n\n"
+        f"Forward mickeys per 100 steps over {result['steps']:,} steps after {WARM_UP} warm-up steps, mean over "
+        f"seeds 0-{seeds - 1} (`python -m benchmarks.hexapod_physics.references`).\n\n"
+        "| reference | forward mickeys / 100 steps | per seed |\n|---|---|---|\n"
+        + "".join(f"| {label} | {mean[name]:,.0f} | {', '.join(f'{v:,.0f}' for v in rows[name])} |\n"
+                  for name, label in (("gait", "the alternating-tripod gait"),
+                                      ("reversed", "the reversed gait (robot level)"),
+                                      ("neither", '"trigger neither"'),
+                                      ("gait_half_timestep", f"the gait at half the time step "
+                                                             f"({result['timestep'] / 2:g} s)")))
+        + f"\nHalving the physics time step ({result['timestep']:g} s) changes the gait's score by "
+          f"{100 * mean['timestep_change']:.2f} %.\n")
+    path = out / "references.md"
+    path.write_text(text)
+    return path
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.hexapod_physics.references",
+                                     description="The physics hexapod's gait, reversed gait, standing and "
+                                                 "time-step convergence.")
+    parser.add_argument("--steps", type=int, default=1_000)
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--out", type=Path, default=RESULTS_ROOT / "hexapod_physics")
+    args = parser.parse_args(argv)
+    print(write(gait_references(args.steps, range(args.seeds)), args.out).read_text())
+
+
+if __name__ == "__main__":
+    main()

@@ -21,8 +21,9 @@ from benchmarks.hexapod_physics.protocol import MARKOV_ENVS, REWARD_UNIT
 from benchmarks.hexapod_rollouts import GAIT_TABLE, policy_from_string
 from benchmarks.hexapod_rule import setting_label
 
-CLAIMS = {"faster": "C-Trace learns faster than QL (on-line, first 10,000 steps)",
-          "about_5000": "C-Trace comparable to the gait in about 5,000 steps (over half the runs by 7,500)",
+CLAIMS = {"faster": "C-Trace learns faster than QL (on-line, the first 10,000 steps or the whole run if shorter)",
+          "about_5000": "C-Trace comparable to the gait in about 5,000 steps (over half the runs by 7,500 or the "
+                        "run's end if sooner)",
           "much_less": "QL much less successful (on-line, whole run; much = 10 % of the gait)"}
 GIF_STEPS = 36
 
@@ -135,7 +136,7 @@ def write_report(stages: dict[str, list[dict[str, Any]]], rules: dict[str, Any],
                                 f"{np.mean([r['non_policy_share'] for r in runs]):.1%}",
                                 f"{judged['by_7500'][name]}/{len(runs)}"])
         lines += [markdown_table(["learner", "cell", "on-line (whole run)", "greedy at the end",
-                                  "non-policy actions", "comparable by 7,500"], result_rows), ""]
+                                  "non-policy actions", "comparable by 7,500 (or the end)"], result_rows), ""]
         lines += ["## The paper's claims (the one verdict rule on each 95 % interval)", ""]
         lines += [markdown_table(["claim", "verdict (interval)"],
                                  [[CLAIMS[c], verdict_text(judged["claims"][c])] for c in CLAIMS]), ""]

@@ -11,6 +11,9 @@ symlink that survives restarts: kill the server ("unplug") and start it again wi
 and the env's reconnect finds the new tty behind the same path. The board side never blocks: like
 a real board's transmitter, bytes nobody reads are dropped.
 
+``--physics`` serves the MuJoCo robot of ``HexapodPhysics-v0`` behind the same board and mouse
+(:class:`~sb3_traces.hardware.physics_emulator.PhysicsEmulator`).
+
 Fast mode: ``--time-scale 10`` runs the robot ten times faster than the wall clock, so the env's
 ``control_period``, ``reset_duration`` and ``settle_timeout`` shrink by the same factor (the
 printed arguments do this): a 0.36 s robot step then takes 36 ms, and learning runs ten times
@@ -32,6 +35,7 @@ from typing import Any, Iterator, Sequence
 from sb3_traces.hardware import maestro
 from sb3_traces.hardware.calibration import Calibration
 from sb3_traces.hardware.emulator import HexapodEmulator, warm_up
+from sb3_traces.hardware.physics_emulator import PhysicsEmulator
 from sb3_traces.hardware.serial_env import HexapodSerialEnv
 
 POLL_S = 0.005  # the mouse stream is refreshed at least this often
@@ -144,9 +148,12 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--time-scale", type=float, default=1.0,
                         help="emulated seconds per real second (fast mode: 10 runs the robot ten times faster; "
                              "the printed env arguments shrink control_period to match)")
+    parser.add_argument("--physics", action="store_true",
+                        help="serve the MuJoCo robot (HexapodPhysics-v0's) instead of the kinematic simulator")
     args = parser.parse_args(argv)
     calibration = Calibration.load(args.calibration) if args.calibration else None
-    emulator = HexapodEmulator(calibration, crc=args.crc, device_number=args.device_number,
+    emulator_class = PhysicsEmulator if args.physics else HexapodEmulator
+    emulator = emulator_class(calibration, crc=args.crc, device_number=args.device_number,
                                detect_baud=args.detect_baud,
                                serial_timeout=args.serial_timeout, home=args.home, seed=args.seed,
                                noise_scale=args.noise_scale, time_scale=args.time_scale,

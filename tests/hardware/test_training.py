@@ -73,9 +73,9 @@ def test_ctrace_keeps_training_through_a_pulled_cable(bench):
 START_TIMEOUT_S = 120.0  # importing torch and loading numba's cache; a cold cache compiles
 
 
-def _start_server(directory, environment=None):
+def _start_server(directory, environment=None, extra_arguments=()):
     command = [sys.executable, "-m", "sb3_traces.hardware.serve_pty", "--link", str(directory / "board"),
-               "--mouse-link", str(directory / "mouse"), "--time-scale", "36", "--seed", "0"]
+               "--mouse-link", str(directory / "mouse"), "--time-scale", "36", "--seed", "0", *extra_arguments]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, env=environment)
     deadline = time.monotonic() + START_TIMEOUT_S
     output = b""

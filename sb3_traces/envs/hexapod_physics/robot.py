@@ -181,16 +181,18 @@ class PhysicsHexapod:
         norm = max(math.hypot(x, y), 1e-12)
         return x / norm, y / norm
 
-    def step(self, targets: np.ndarray, rng: np.random.Generator) -> PeriodResult:
-        """One control period toward the tripod ``targets`` (module docstring)."""
-        strength = np.maximum(0.0, 1.0 + self.noise_scale * self.params["servo_strength_sd"]
-                              * rng.standard_normal(len(self.command_index)))
-        mouse_noise = self.noise_scale * self.params["mouse_sd_counts"] * rng.standard_normal(2)
-        self._set_strength(strength)
+    def draw_strength(self, rng: np.random.Generator) -> None:
+        """Scale each servo's torque and gain by ``1 + servo_strength_sd * n`` (once a period)."""
+        self._set_strength(np.maximum(0.0, 1.0 + self.noise_scale * self.params["servo_strength_sd"]
+                                      * rng.standard_normal(len(self.command_index))))
+
+    def run_frames(self, targets: np.ndarray, frames: int) -> tuple[np.ndarray, np.ndarray, int]:
+        """``frames`` pulse frames toward ``targets``: the cradle point's motion the mouse saw and
+        its true motion (m, body frame: forward, right), and the frames with the ball off the floor."""
         seen = np.zeros(2)
         true = np.zeros(2)
         dropouts = 0
-        for _ in range(self.frames):
+        for _ in range(frames):
             motion, on_floor = self._frame(targets)
             hx, hy = self.heading()
             ahead, right = motion[0] * hx + motion[1] * hy, motion[0] * hy - motion[1] * hx
@@ -199,7 +201,19 @@ class PhysicsHexapod:
                 seen += (ahead, right)
             else:
                 dropouts += 1
-        counts = self.residual + 1e3 * seen * self.params["counts_per_mm"] + mouse_noise
+        return seen, true, dropouts
+
+    def count(self, seen: np.ndarray, noise_counts: np.ndarray) -> tuple[int, int]:
+        """The mouse's whole counts for the motion ``seen`` (m) plus ``noise_counts``, keeping the remainder."""
+        counts = self.residual + 1e3 * seen * self.params["counts_per_mm"] + noise_counts
         forward_mickeys, self.residual[0] = whole_counts(counts[0])
         lateral_mickeys, self.residual[1] = whole_counts(counts[1])
-        return PeriodResult(int(forward_mickeys), int(lateral_mickeys), 1e3 * true[0], 1e3 * true[1], dropouts)
+        return int(forward_mickeys), int(lateral_mickeys)
+
+    def step(self, targets: np.ndarray, rng: np.random.Generator) -> PeriodResult:
+        """One control period toward the tripod ``targets`` (module docstring)."""
+        self.draw_strength(rng)
+        mouse_noise = self.noise_scale * self.params["mouse_sd_counts"] * rng.standard_normal(2)
+        seen, true, dropouts = self.run_frames(targets, self.frames)
+        forward_mickeys, lateral_mickeys = self.count(seen, mouse_noise)
+        return PeriodResult(forward_mickeys, lateral_mickeys, 1e3 * true[0], 1e3 * true[1], dropouts)
