@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks import cartpole, hexapod, nonmarkov, step_size_study
+from benchmarks.hexapod_physics.report import report_section as hexapod_physics_section
 from benchmarks.experiment_cli import RESULTS_ROOT, SCALES, SweepOptions
 from benchmarks.markdown import markdown_table
 from benchmarks.nonmarkov_reference import reference_points
@@ -214,6 +215,7 @@ def write_summary(
         markdown_table(["claim", "measured", "verdict"], claims),
         "",
         *sections,
+        hexapod_physics_section(out / "hexapod_physics"),  # run on its own: python -m benchmarks.hexapod_physics
         *(study4_section(study4_report, out) if study4_report else []),
     ]
     if scale == "paper" and DISCUSSION.exists():

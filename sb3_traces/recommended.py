@@ -54,6 +54,13 @@ RECOMMENDED: dict[str, Recommendation] = {
         "MickeysCallback"),
     "HexapodContinuous-v0": Recommendation(
         20_000, "as Hexapod-v0", "as Hexapod-v0 (Box observation: for SB3's DQN/PPO)", "MickeysCallback"),
+    "HexapodPhysics-v0": Recommendation(
+        5_000, "as Hexapod-v0, on the MuJoCo robot",
+        "as Hexapod-v0; the hand-crafted gait makes about 15,600 (5,000 steps: the paper's half hour, ~16 s of CPU)",
+        "MickeysCallback"),
+    "HexapodPhysicsContinuous-v0": Recommendation(
+        5_000, "as Hexapod-v0, on the MuJoCo robot",
+        "as HexapodPhysics-v0 (Box(33) proprioception: for SB3's DQN/PPO)", "MickeysCallback"),
     "HexapodSerial-v0": Recommendation(
         5_000, "as Hexapod-v0, from the robot's own mouse",
         "as Hexapod-v0 (5,000 steps: the paper's half hour on the robot)", "MickeysCallback"),

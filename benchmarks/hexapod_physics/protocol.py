@@ -18,13 +18,13 @@ step, about 160 times the kinematic simulator's, and the runs had a small share 
   runs, for cost, the same for both learners). Each learner then runs at its own chosen cell on
   the reported seeds 0-9: the comparison is rule against rule, as the kinematic report's
   "rule, continuing" rows.
-- **References** (seeds 0-2): the deterministic gait, the gait under each chosen cell's
+- **References** (seeds 0-2, 2,000 steps each): the deterministic gait, the gait under each chosen cell's
   exploration over its own values (``gait_values``), random actions, the best box policy by hill
   climbing; SB3's PPO and DQN on ``HexapodPhysicsContinuous-v0`` at their project defaults
   (``deep_baselines``, seeds 0-1).
 - **How non-Markov the boxes are** (``markov``): the report's measure on ``Hexapod-v0``, its
   loaded-servos variant and this robot side by side, same behaviours, same sample sizes
-  (20,000 steps each).
+  (10,000 steps each).
 """
 
 from __future__ import annotations
@@ -46,21 +46,27 @@ MARKOV_ENVS = {
     "Hexapod-v0, loaded servos": {"env_id": "Hexapod-v0", "params": LOADED_SERVOS},
     "HexapodPhysics-v0": {"env_id": ENV_ID},
 }
+#: a labelled diagnostic, not a model of the robot the learners run on: a board without speed
+#: limits, so that each command jumps to its target within a pulse frame and the boxes encode the
+#: targets while the servos take their own, load-dependent time to get there
+DIAGNOSTIC_ENVS = {"HexapodPhysics-v0, no board speed limit": {"env_id": ENV_ID,
+                                                               "params": {"alpha_speed": 1e3, "beta_speed": 1e3}}}
 #: the gait's reward per step on each measured env (the unit of its Boltzmann temperature)
-MARKOV_REWARD_UNITS = {"Hexapod-v0": 62.0, "Hexapod-v0, loaded servos": 62.0, "HexapodPhysics-v0": REWARD_UNIT}
+MARKOV_REWARD_UNITS = {"Hexapod-v0": 62.0, "Hexapod-v0, loaded servos": 62.0, "HexapodPhysics-v0": REWARD_UNIT,
+                       "HexapodPhysics-v0, no board speed limit": REWARD_UNIT}
 
 SCALES: dict[str, dict[str, Any]] = {
     "quick": {"steps": 600, "tuning_steps": 400, "seeds": range(2), "tuning_seeds": range(100, 101),
               "q_multiples": (1.0,), "relative_temperatures": (0.16, 0.5), "gammas": (0.9,),
-              "checkpoints": (300, 600), "reference_seeds": range(2), "model_steps": 1_000,
+              "checkpoints": (300, 600), "reference_seeds": range(2), "reference_steps": 600, "model_steps": 1_000,
               "deep": ("dqn", "ppo"), "deep_seeds": range(1), "deep_steps": 600,
               "markov_steps": 2_000, "markov_relative_temperature": 0.16,
               "hill_climb": {"seeds": (0,), "steps": 200, "passes": 1, "boxes": 2}},
     "paper": {"steps": 5_000, "tuning_steps": 2_000, "seeds": range(10), "tuning_seeds": range(100, 101),
               "q_multiples": (0.0, 1.0), "relative_temperatures": (0.16, 0.5), "gammas": (0.9, 0.95),
-              "checkpoints": (2_500, 5_000), "reference_seeds": range(3), "model_steps": 5_000,
-              "deep": ("dqn", "ppo"), "deep_seeds": range(2), "deep_steps": 5_000,
-              "markov_steps": 20_000, "markov_relative_temperature": 0.16,
+              "checkpoints": (2_500, 5_000), "reference_seeds": range(3), "reference_steps": 2_000,
+              "model_steps": 5_000, "deep": ("dqn", "ppo"), "deep_seeds": range(2), "deep_steps": 5_000,
+              "markov_steps": 10_000, "markov_relative_temperature": 0.16,
               "hill_climb": {"seeds": (0,), "steps": 500, "passes": 1, "boxes": 6}},
 }
 

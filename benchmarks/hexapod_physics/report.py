@@ -17,7 +17,7 @@ from benchmarks.common.verdicts import mean_interval
 from benchmarks.hexapod_analysis import LEARNERS
 from benchmarks.hexapod_figures import LEARNER_LABELS, figure_five
 from benchmarks.hexapod_physics.analysis import reference_levels, rule_claims, verdict_text
-from benchmarks.hexapod_physics.protocol import MARKOV_ENVS, REWARD_UNIT
+from benchmarks.hexapod_physics.protocol import DIAGNOSTIC_ENVS, MARKOV_ENVS, REWARD_UNIT
 from benchmarks.hexapod_rollouts import GAIT_TABLE, policy_from_string
 from benchmarks.hexapod_rule import setting_label
 
@@ -43,7 +43,7 @@ def _cell_label(cell) -> str:
 def markov_rows(markov: list[dict[str, Any]]) -> list[list[str]]:
     """One row per (env, behaviour): the shares the history explains, previous box and position."""
     rows = []
-    order = list(MARKOV_ENVS)
+    order = [*MARKOV_ENVS, *DIAGNOSTIC_ENVS]
     for record in sorted(markov, key=lambda r: (order.index(r["key"]["settings"]["env_label"]),
                                                 r["key"]["settings"]["behaviour"])):
         settings, result = record["key"]["settings"], record["result"]

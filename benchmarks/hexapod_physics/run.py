@@ -4,7 +4,8 @@ Stages, each appending to its JSONL file as runs finish (``sb3_traces.sweep``), 
 run: ``markov.jsonl`` (the history dependence of three robots' boxes), ``tuning.jsonl`` (the grid on the tuning seeds), the rule, ``grid.jsonl`` (both learners at
 each learner's chosen cell on the reported seeds), ``references.jsonl`` (the gait, the gait under
 each chosen cell's exploration, random actions, then the best box policy), ``deep_baselines.jsonl`` (SB3's PPO and DQN), and
-``best_box.json``; then ``report.md`` and the figures::
+``best_box.json``, and ``markov_diagnostic.jsonl`` (the same measure on a labelled diagnostic
+variant: no speed limit on the board); then ``report.md`` and the figures::
 
     python -m benchmarks.hexapod_physics --scale quick     # a check of the pipeline, minutes
     nice -n 10 python -m benchmarks.hexapod_physics --scale paper --workers 2
@@ -31,6 +32,7 @@ from benchmarks.hexapod_markov import hexapod_dependence
 from benchmarks.hexapod_physics.protocol import (
     DEEP_ENV_ID,
     ENV_ID,
+    DIAGNOSTIC_ENVS,
     MARKOV_ENVS,
     MARKOV_REWARD_UNITS,
     MODEL_SEED,
@@ -52,14 +54,15 @@ from benchmarks.hexapod_rollouts import (
 )
 from benchmarks.hexapod_rule import per_learner_rule, setting_of, shared_rule, tuning_scores
 from sb3_traces.sweep import make_grid
+from sb3_traces.sweep.grid import canonical_json
 
 PHYSICS = {"env_id": ENV_ID}
 
 
 # --------------------------------------------------------------------------- the gait's values
 @lru_cache(maxsize=None)
-def _model_data(model_steps: int, seed: int, env_items: tuple[tuple[str, Any], ...]):
-    env_kwargs = dict(env_items)
+def _model_data(model_steps: int, seed: int, env_json: str):
+    env_kwargs = json.loads(env_json)
     return box_model([roll_out(epsilon_policy(GAIT_TABLE, MODEL_DATA_EPSILON), model_steps, seed, env_kwargs=env_kwargs),
                       roll_out(random_policy, model_steps, seed + 1, env_kwargs=env_kwargs)])
 
@@ -69,7 +72,7 @@ def env_gait_values(gamma: float, model_steps: int, env_kwargs: dict[str, Any]) 
     method and data: the gait with a quarter of its actions random, and random actions)."""
     if env_kwargs.get("env_id") == "Hexapod-v0":  # the kinematic robot: its own cached values
         return gait_values(gamma, model_steps, MODEL_SEED, tuple(sorted(env_kwargs.get("params", {}).items())))
-    rewards, transitions, _ = _model_data(model_steps, MODEL_SEED, tuple(sorted(env_kwargs.items())))
+    rewards, transitions, _ = _model_data(model_steps, MODEL_SEED, canonical_json(env_kwargs))
     return policy_q_values(rewards, transitions, GAIT_TABLE, gamma)
 
 
@@ -116,7 +119,7 @@ def run_deep(name: str, seed: int, settings: dict[str, Any]) -> dict[str, Any]:
 def run_markov(key: dict[str, Any]) -> dict[str, Any]:
     """The report's history-dependence measure (``hexapod_markov``) of one env and behaviour."""
     settings, seed = key["settings"], key["seed"]
-    env_kwargs = MARKOV_ENVS[settings["env_label"]]
+    env_kwargs = {**MARKOV_ENVS, **DIAGNOSTIC_ENVS}[settings["env_label"]]
     if settings["behaviour"] == "random":
         policy = random_policy
     else:
@@ -171,7 +174,7 @@ def grid_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str, A
 
 def reference_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str, Any]]:
     """The gait, random actions, and the gait under each chosen cell's (T, gamma)."""
-    steps, seeds = config["steps"], config["reference_seeds"]
+    steps, seeds = config["reference_steps"], config["reference_seeds"]
     plain = {"steps": steps, "protocol": "continuing", "env": PHYSICS}
     keys = make_grid(["gait", "random"], [ENV_ID], seeds, [plain])
     pairs = dict.fromkeys((t, g) for _, t, g in chosen_cells(rules))
@@ -180,13 +183,13 @@ def reference_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[s
     return keys + make_grid(["gait_boltzmann"], [ENV_ID], seeds, matched)
 
 
-def markov_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
-    """Random actions and the gait under exploration, on each of the three robots."""
+def markov_keys(config: dict[str, Any], envs=MARKOV_ENVS) -> list[dict[str, Any]]:
+    """Random actions and the gait under exploration, on each of the three robots (or ``envs``)."""
     behaviours = [{"behaviour": "random", "gamma": 0.9},
                   {"behaviour": "gait_boltzmann", "gamma": 0.9,
                    "relative_temperature": config["markov_relative_temperature"]}]
     settings = [{**b, "env_label": label, "steps": config["markov_steps"], "model_steps": config["model_steps"]}
-                for label in MARKOV_ENVS for b in behaviours]
+                for label in envs for b in behaviours]
     return make_grid(["markov"], ["hexapods"], [0], settings)
 
 
@@ -216,6 +219,8 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
     references = options.run(run_physics, reference_keys(config, rules), out / "references.jsonl",
                              "physics hexapod references")
     deep = options.run(run_physics, deep_keys(config), out / "deep_baselines.jsonl", "physics hexapod SB3 baselines")
+    markov += options.run(run_physics, markov_keys(config, DIAGNOSTIC_ENVS), out / "markov_diagnostic.jsonl",
+                          "history dependence without the board's speed limit (a diagnostic)")
     best = None
     if grid or options.report_only:
         best_path = out / "best_box.json"
@@ -226,7 +231,7 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
             best = json.loads(best_path.read_text())
     if best is not None:
         references += options.run(run_physics, make_grid(["best_box"], [ENV_ID], config["reference_seeds"],
-                                                         [{"steps": config["steps"], "protocol": "continuing",
+                                                         [{"steps": config["reference_steps"], "protocol": "continuing",
                                                            "env": PHYSICS, "policy": best["policy"]}]),
                                   out / "references.jsonl", "physics hexapod best box policy")
     write_report({"tuning": tuning, "grid": grid, "references": references, "markov": markov, "deep": deep},
