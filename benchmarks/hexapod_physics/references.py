@@ -71,6 +71,22 @@ def reversed_gait_forward(steps: int, seed: int, **env_kwargs: Any) -> float:
     return 100.0 * total / steps
 
 
+def servo_lag(steps: int, seed: int, **env_kwargs: Any) -> dict[str, float]:
+    """How far the servos are from their commands when the controller samples (end of each step),
+    under random actions: mean and 95th percentile of ``|angle - command|`` in degrees."""
+    env = HexapodPhysicsEnv(**env_kwargs)
+    env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    lags = []
+    for _ in range(steps):
+        env.step(int(rng.integers(4)))
+        robot = env.robot
+        lags.append(np.degrees(np.abs(robot.joint_angles - robot.commanded[robot.command_index] * robot.command_scale)))
+    lag = np.array(lags)
+    return {"alpha_mean": float(lag[:, 0::2].mean()), "alpha_p95": float(np.percentile(lag[:, 0::2], 95)),
+            "beta_mean": float(lag[:, 1::2].mean()), "beta_p95": float(np.percentile(lag[:, 1::2], 95))}
+
+
 def gait_references(steps: int, seeds) -> dict[str, Any]:
     """Per seed: the gait, the reversed gait, standing, and the gait at half the time step."""
     half = {"params": {"timestep": PARAMETERS["timestep"][0] / 2}}
@@ -82,14 +98,15 @@ def gait_references(steps: int, seeds) -> dict[str, Any]:
         rows["gait_half_timestep"].append(forward_per_100(alternating_tripod_gait, steps, seed, **half))
     summary = {name: float(np.mean(values)) for name, values in rows.items()}
     summary["timestep_change"] = abs(summary["gait_half_timestep"] - summary["gait"]) / abs(summary["gait"])
-    return {"per_seed": rows, "mean": summary, "steps": steps, "timestep": PARAMETERS["timestep"][0]}
+    return {"per_seed": rows, "mean": summary, "steps": steps, "timestep": PARAMETERS["timestep"][0],
+            "servo_lag": servo_lag(steps, seed=0)}
 
 
 def write(result: dict[str, Any], out: Path) -> Path:
     """``references.md`` (and ``references.json``) in ``out``."""
     out.mkdir(parents=True, exist_ok=True)
     (out / "references.json").write_text(json.dumps(result, indent=1) + "\n")
-    mean, rows = result["mean"], result["per_seed"]
+    mean, rows, lag = result["mean"], result["per_seed"], result["servo_lag"]
     seeds = len(rows["gait"])
     text = (
         "# The physics hexapod's fixed references\n\n"
@@ -103,7 +120,11 @@ def write(result: dict[str, Any], out: Path) -> Path:
                                       ("gait_half_timestep", f"the gait at half the time step "
                                                              f"({result['timestep'] / 2:g} s)")))
         + f"\nHalving the physics time step ({result['timestep']:g} s) changes the gait's score by "
-          f"{100 * mean['timestep_change']:.2f} %.\n")
+          f"{100 * mean['timestep_change']:.2f} %.\n\n"
+          "Servo lag when the controller samples (the end of each step, random actions, seed 0): "
+          f"alpha {lag['alpha_mean']:.2f} degrees on average (95th percentile {lag['alpha_p95']:.1f}), beta "
+          f"{lag['beta_mean']:.2f} ({lag['beta_p95']:.1f}); a box's alpha range is 12.5 degrees wide, its beta "
+          "range 7.5.\n")
     path = out / "references.md"
     path.write_text(text)
     return path

@@ -61,6 +61,57 @@ MARKOV_HEADER = ["robot", "behaviour", "steps", "next box: share of H(S'|box, ac
                  "return: variance share (position inside the box)"]
 
 
+def _share(markov: list[dict[str, Any]], label: str, behaviour: str, measure: str) -> float | None:
+    for record in markov:
+        settings = record["key"]["settings"]
+        if settings["env_label"] == label and settings["behaviour"] == behaviour:
+            previous = record["result"]["previous_box"]
+            return previous["next_box"]["share"] if measure == "next_box" else previous[measure]["corrected"]
+    return None
+
+
+#: below this share of the return's variance explained by the history, the boxes are "nearly Markov"
+NEARLY_MARKOV = 0.05
+
+
+def markov_reading(markov: list[dict[str, Any]], out: Path) -> str:
+    """What the history-dependence table says about the physics robot, in numbers."""
+    def both(label: str, measure: str) -> str:
+        values = [_share(markov, label, b, measure) for b in ("random", "gait_boltzmann")]
+        return " and ".join("-" if v is None else f"{v:.3f}" for v in values)
+
+    physics = [_share(markov, "HexapodPhysics-v0", b, "return") for b in ("random", "gait_boltzmann")]
+    nearly = all(v is not None and v < NEARLY_MARKOV for v in physics)
+    verdict = ("**the physics robot is nearly Markov in its boxes, as the kinematic simulator is**, far from the "
+               "non-Markov problem's 1.00" if nearly else
+               "**the physics robot's boxes are history dependent** (the non-Markov problem gives 1.00)")
+    text = (f"**Reading.** Within a (box, action) of `HexapodPhysics-v0` the previous (box, action) explains "
+            f"{both('HexapodPhysics-v0', 'return')} of the discounted return's variance (random actions and the "
+            f"gait under exploration), against {both('Hexapod-v0', 'return')} on `Hexapod-v0` and "
+            f"{both('Hexapod-v0, loaded servos', 'return')} with loaded servos: {verdict}. Its next box "
+            f"is decided by the (box, action) ({both('HexapodPhysics-v0', 'next_box')} of the next box's "
+            "uncertainty is history), since the board's speed-limited ramp makes the commanded positions a "
+            "deterministic function of the actions. Only the one-step reward depends on the past "
+            f"({both('HexapodPhysics-v0', 'reward')}): what the previous step left the body in changes what one "
+            "step earns, not what the steps after it earn.")
+    references = out / "references.json"
+    if nearly and references.exists():
+        lag = json.loads(references.read_text()).get("servo_lag")
+        if lag:
+            text += (f" The missing effect is lag that outlives a step: when the controller samples, the servos sit "
+                     f"{lag['alpha_mean']:.2f} degrees (alpha) and {lag['beta_mean']:.2f} degrees (beta) from their "
+                     "commands on average, against ranges 12.5 and 7.5 degrees wide. A hobby servo crosses a whole "
+                     "stroke in well under the 0.36 s control period, and at some 55 mm/s the walker is quasi-static "
+                     "(friction and the feet, not momentum, set where the body is), so the lags the boxes hide have "
+                     "died out by the next sample.")
+    diagnostic = _share(markov, "HexapodPhysics-v0, no board speed limit", "random", "return")
+    if diagnostic is not None:
+        text += (" The diagnostic without the board's speed limit (commands jump to their targets, the servos' "
+                 f"own load-dependent motion hidden) gives {both('HexapodPhysics-v0, no board speed limit', 'return')}"
+                 f" for the return and {both('HexapodPhysics-v0, no board speed limit', 'reward')} for the reward.")
+    return text
+
+
 def _gifs(out: Path, best_greedy: str | None) -> list[str]:
     """GIFs of the gait and of a learnt greedy policy (skipped with a note if no OpenGL)."""
     import imageio.v2 as imageio
@@ -166,8 +217,16 @@ def write_report(stages: dict[str, list[dict[str, Any]]], rules: dict[str, Any],
                   "variance that the previous (box, action) explains, less a within-context permutation baseline; "
                   "the last column is the same share explained by where the encoded positions sit inside their box "
                   "(what the box rounds away). The paper's non-Markov decision problem gives 1.00.", "",
-                  markdown_table(MARKOV_HEADER, markov_rows(stages["markov"])), ""]
+                  markdown_table(MARKOV_HEADER, markov_rows(stages["markov"])), "",
+                  markov_reading(stages["markov"], out), ""]
         summary["markov"] = markov_rows(stages["markov"])
+    cost_rows = [[stage, len(records), f"{sum(r.get('elapsed_s', 0.0) for r in records) / 60:,.1f}"]
+                 for stage, records in stages.items() if records]
+    lines += ["## Cost", "", "Wall-clock minutes per stage, summed over runs (each run in one worker process under "
+              "`nice -n 10`, two workers, on a two-core machine shared with other jobs, so well above CPU time; the "
+              "env itself needs about 3 ms of CPU a step).", "",
+              markdown_table(["stage", "runs", "worker-minutes"], cost_rows), ""]
+    summary["cost_minutes"] = sum(float(row[2].replace(",", "")) for row in cost_rows)
     best_greedy = None
     if stages["grid"]:
         best_greedy = max(stages["grid"], key=lambda r: r["result"]["greedy"][-1])["result"]["greedy_policy"]

@@ -211,6 +211,8 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
     out.mkdir(parents=True, exist_ok=True)
     config = SCALES[scale]
     markov = options.run(run_physics, markov_keys(config), out / "markov.jsonl", "history dependence of the boxes")
+    markov += options.run(run_physics, markov_keys(config, DIAGNOSTIC_ENVS), out / "markov_diagnostic.jsonl",
+                          "history dependence without the board's speed limit (a diagnostic)")
     tuning = options.run(run_physics, make_grid(list(LEARNERS), [ENV_ID], config["tuning_seeds"],
                                                 grid_settings(config, config["tuning_steps"], (config["tuning_steps"],))),
                          out / "tuning.jsonl", "physics hexapod tuning")
@@ -219,8 +221,6 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
     references = options.run(run_physics, reference_keys(config, rules), out / "references.jsonl",
                              "physics hexapod references")
     deep = options.run(run_physics, deep_keys(config), out / "deep_baselines.jsonl", "physics hexapod SB3 baselines")
-    markov += options.run(run_physics, markov_keys(config, DIAGNOSTIC_ENVS), out / "markov_diagnostic.jsonl",
-                          "history dependence without the board's speed limit (a diagnostic)")
     best = None
     if grid or options.report_only:
         best_path = out / "best_box.json"
