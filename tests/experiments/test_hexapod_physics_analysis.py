@@ -1,0 +1,40 @@
+"""The physics hexapod's claims: each learner at its rule cell, judged by the one verdict rule."""
+
+from benchmarks.common.verdicts import AGREES, CANNOT_BE_JUDGED, DISAGREES
+from benchmarks.hexapod_physics.analysis import reference_levels, rule_claims
+from benchmarks.hexapod_physics.protocol import learner_settings
+
+GAIT = 15_000.0
+
+
+def _record(name, seed, level, greedy, steps=5_000, temperature=0.16):
+    settings = learner_settings(1.0, temperature, 0.9, steps, (2_500, steps))
+    curve = [level + 10.0 * (seed % 3)] * (steps // 100)
+    return {"key": {"algorithm": name, "seed": seed, "settings": settings},
+            "result": {"curve": curve, "greedy": greedy, "non_policy_share": 0.1}}
+
+
+def _references(temperature):
+    gait = [{"key": {"algorithm": "gait", "settings": {}}, "result": {"online_mean": GAIT}}]
+    matched = [{"key": {"algorithm": "gait_boltzmann", "settings": {"temperature": t, "gamma": 0.9}},
+                "result": {"online_mean": 0.9 * GAIT}} for t in temperature]
+    return reference_levels(gait + matched)
+
+
+def test_a_clearly_faster_ctrace_agrees_and_an_early_end_cannot_confirm_about_5000_steps():
+    grid = [_record("ctrace", s, 12_000.0, [GAIT, GAIT]) for s in range(5)]
+    grid += [_record("qlearning", s, 6_000.0, [0.5 * GAIT, 0.5 * GAIT], temperature=0.5) for s in range(5)]
+    judged = rule_claims(grid, _references([0.16 * 143.0, 0.5 * 143.0]))
+    assert judged["claims"]["faster"].verdict == AGREES
+    assert judged["claims"]["much_less"].verdict == AGREES  # 6,000 more, far above 10 % of the gait
+    # on-line 12,000 < 90 % of the matched gait (12,150): never comparable; the runs end at 5,000 < 7,500
+    assert judged["by_7500"] == {"ctrace": 0, "qlearning": 0}
+    assert judged["claims"]["about_5000"].verdict == CANNOT_BE_JUDGED
+    assert "end at 5,000 steps" in judged["claims"]["about_5000"].reason
+
+
+def test_a_slower_ctrace_disagrees():
+    grid = [_record("ctrace", s, 6_000.0, [0.5 * GAIT] * 2) for s in range(5)]
+    grid += [_record("qlearning", s, 12_000.0, [GAIT] * 2) for s in range(5)]
+    judged = rule_claims(grid, _references([0.16 * 143.0]))
+    assert judged["claims"]["faster"].verdict == DISAGREES
