@@ -164,14 +164,14 @@ def run_reference(name: str, seed: int, settings: dict[str, Any]) -> dict[str, A
     return {"curve": curve.tolist(), "online_mean": float(curve.mean())}
 
 
-def run_deep(name: str, seed: int, settings: dict[str, Any]) -> dict[str, Any]:
-    """SB3 baseline on the continuous observation (truncated protocol, as committed)."""
+def run_deep(name: str, seed: int, settings: dict[str, Any], env_id: str = DEEP_ENV_ID) -> dict[str, Any]:
+    """SB3 baseline on the continuous observation ``env_id`` (truncated protocol, as committed)."""
     steps = settings["steps"]
-    env = ForwardMickeys(gym.make(DEEP_ENV_ID))
+    env = ForwardMickeys(gym.make(env_id))
     model = make_deep_model(name, env, seed, steps)
     model.learn(total_timesteps=steps)
     curve = per_window(env.counts, steps)
-    evaluation = ForwardMickeys(gym.make(DEEP_ENV_ID))
+    evaluation = ForwardMickeys(gym.make(env_id))
     observation, _ = evaluation.reset(seed=10_000 + seed)
     for _ in range(EVAL_STEPS):
         action = int(np.asarray(model.predict(observation, deterministic=True)[0]).item())

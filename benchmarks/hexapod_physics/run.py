@@ -19,12 +19,11 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 
-from benchmarks.deep_baselines import make_deep_model
 from benchmarks.experiment_cli import SweepOptions, experiment_main
-from benchmarks.hexapod import EVAL_STEPS, run_learner
+from benchmarks.hexapod import run_deep, run_learner
+from benchmarks.hexapod import run_reference as run_kinematic_reference
 from benchmarks.hexapod_analysis import LEARNERS
 from benchmarks.hexapod_best_box import find_best_box_policy
 from benchmarks.hexapod_gait_values import MODEL_DATA_EPSILON, box_model, gait_values, policy_q_values
@@ -43,14 +42,12 @@ from benchmarks.hexapod_physics.protocol import (
 )
 from benchmarks.hexapod_rollouts import (
     GAIT_TABLE,
-    ForwardMickeys,
     boltzmann_policy,
     epsilon_policy,
     per_window,
     policy_from_string,
     random_policy,
     roll_out,
-    table_policy,
 )
 from benchmarks.hexapod_rule import per_learner_rule, setting_of, shared_rule, tuning_scores
 from sb3_traces.sweep import make_grid
@@ -78,42 +75,15 @@ def env_gait_values(gamma: float, model_steps: int, env_kwargs: dict[str, Any]) 
 
 # --------------------------------------------------------------------------- one run
 def run_reference(name: str, seed: int, settings: dict[str, Any]) -> dict[str, Any]:
-    """A policy that does not learn, on-line forward mickeys per 100 steps."""
-    if name == "gait":
-        policy = table_policy(GAIT_TABLE)
-    elif name == "random":
-        policy = random_policy
-    elif name == "best_box":
-        policy = table_policy(policy_from_string(settings["policy"]))
-    elif name == "gait_boltzmann":
-        q = env_gait_values(settings["gamma"], settings["model_steps"], PHYSICS)
-        policy = boltzmann_policy(q, settings["temperature"])
-    else:
-        raise ValueError(f"no physics hexapod reference named {name!r}")
-    steps = settings["steps"]
-    trajectory = roll_out(policy, steps, seed, env_kwargs=PHYSICS)
-    curve = per_window(trajectory.forward, steps)
-    return {"curve": curve.tolist(), "online_mean": float(curve.mean()),
-            "reward_per_step": float(np.mean(trajectory.rewards))}
-
-
-def run_deep(name: str, seed: int, settings: dict[str, Any]) -> dict[str, Any]:
-    """SB3 baseline on the Box twin (the registered 1,000-step limit, as on ``Hexapod-v0``), then
-    its deterministic policy for ``EVAL_STEPS``."""
-    steps = settings["steps"]
-    env = ForwardMickeys(gym.make(DEEP_ENV_ID))
-    model = make_deep_model(name, env, seed, steps)
-    model.learn(total_timesteps=steps)
-    curve = per_window(env.counts, steps)
-    evaluation = ForwardMickeys(gym.make(DEEP_ENV_ID))
-    observation, _ = evaluation.reset(seed=10_000 + seed)
-    for _ in range(EVAL_STEPS):
-        action = int(np.asarray(model.predict(observation, deterministic=True)[0]).item())
-        observation, _, terminated, truncated, _ = evaluation.step(action)
-        if terminated or truncated:
-            observation, _ = evaluation.reset()
-    return {"curve": curve.tolist(), "online_mean": float(curve.mean()),
-            "greedy_eval": float(per_window(evaluation.counts, EVAL_STEPS).mean())}
+    """A policy that does not learn (``benchmarks.hexapod.run_reference`` on this robot; the gait
+    under exploration takes this robot's own values), on-line forward mickeys per 100 steps."""
+    if name != "gait_boltzmann":
+        return run_kinematic_reference(name, seed, settings)
+    q = env_gait_values(settings["gamma"], settings["model_steps"], settings["env"])
+    trajectory = roll_out(boltzmann_policy(q, settings["temperature"]), settings["steps"], seed,
+                          env_kwargs=settings["env"])
+    curve = per_window(trajectory.forward, settings["steps"])
+    return {"curve": curve.tolist(), "online_mean": float(curve.mean())}
 
 
 def run_markov(key: dict[str, Any]) -> dict[str, Any]:
@@ -139,8 +109,8 @@ def run_physics(key: dict[str, Any]) -> dict[str, Any]:
         return run_markov(key)
     if name in LEARNERS:
         return run_learner(name, seed, settings)
-    if name in ("dqn", "ppo", "a2c"):
-        return run_deep(name, seed, settings)
+    if name in ("dqn", "ppo", "a2c"):  # SB3 on the Box twin, the registered 1,000-step limit as on Hexapod-v0
+        return run_deep(name, seed, settings, DEEP_ENV_ID)
     return run_reference(name, seed, settings)
 
 
