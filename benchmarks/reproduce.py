@@ -30,6 +30,7 @@ from benchmarks.common.verdicts import tally, tally_text
 from benchmarks.common.worker_time import worker_seconds, worker_time
 from benchmarks.hexapod import report as hexapod_report
 from benchmarks.hexapod.run import run as run_hexapod
+from benchmarks.hexapod_physics.report import report_section as hexapod_physics_section
 from benchmarks.nonmarkov import summary as nonmarkov_summary
 from benchmarks.nonmarkov.run import run as run_nonmarkov
 from benchmarks.study4 import summary as study4_summary
@@ -140,6 +141,7 @@ def write_summary(
         f"Counted once per claim and set of runs: {tally_text(tally((row[0], row[3], row[2].split(' (')[0]) for row in claims))}.",
         "",
         *sections,
+        hexapod_physics_section(out / "hexapod_physics"),  # run on its own: python -m benchmarks.hexapod_physics
         *(study4_summary.summary(study4_report, out) if study4_report else []),
     ]
     if scale == "paper" and DISCUSSION.exists():
