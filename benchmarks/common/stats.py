@@ -97,13 +97,6 @@ def difference_ci(a: Sequence[float], b: Sequence[float], confidence: float = 0.
     return difference, t_quantile(0.5 + confidence / 2, max(1, int(df))) * math.sqrt(vx + vy)
 
 
-def verdict(difference: float, half_width: float) -> str:
-    """``"higher"``, ``"lower"`` or ``"no clear difference"`` from a difference and its CI half-width."""
-    if math.isnan(half_width) or abs(difference) <= half_width:
-        return "no clear difference"
-    return "higher" if difference > 0 else "lower"
-
-
 def order_statistic_rank(n: int, tail: float = 0.025) -> int:
     """The largest ``j`` (1-based) with ``P(Binomial(n, 1/2) < j) <= tail``: the 95 % interval of a
     median is ``x_(j) .. x_(n+1-j)`` (j = 6 of 20, 2 of 10); 0 when n is too small for one."""

@@ -55,7 +55,6 @@ from sb3_traces.compiled.learn_loop import (
     ACTIONS, ACTIVE_SUM, INVALID_STEP, LOG_COUNTERS, N_COUNTERS, NON_POLICY, UPDATES, LearnLoop,
     compiled_act_batch, compiled_step_batch, no_active_pairs,
 )
-from sb3_traces.policies.q_table import TabularQPolicy
 
 SelfTabular = TypeVar("SelfTabular", bound="TabularAlgorithm")
 
@@ -113,8 +112,10 @@ class TabularAlgorithm(BaseAlgorithm):
 
     #: the name ``ALGOS``, the command line and rl-zoo3 know the learner by (``sb3_traces/registry.py``)
     name: ClassVar[str]
-    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"TabularQPolicy": TabularQPolicy}
-    policy: TabularQPolicy
+    #: the policies the learner accepts by name, its default first (SB3's convention: each learner
+    #: names its own, so this base sits below ``sb3_traces/policies/``)
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {}
+    policy: BasePolicy
     #: the compiled per-env step rule ``step(table, state, e, s, a, is_policy, r, outcome, s_next, beta,
     #: gamma, behaviour) -> updates``: ``table`` is ``policy.learning_table``, ``state`` the learner
     #: state, ``behaviour`` the policy that chose ``a`` (``compiled/behaviour.py``)
@@ -127,7 +128,7 @@ class TabularAlgorithm(BaseAlgorithm):
     #: (``sb3_traces/common/scale_free.py``: chosen per algorithm by one rule, docs/algorithms.md)
     default_relative_temperature: ClassVar[float] = scale_free.RELATIVE_TEMPERATURE
     #: ``learning_rate`` when none is given: the paper's learning factor unless the rule of
-    #: docs/algorithms.md, "Defaults" (``benchmarks/default_exploration.py``) chose another
+    #: docs/algorithms.md, "Defaults" (``benchmarks/defaults/exploration.py``) chose another
     default_learning_rate: ClassVar[float] = 0.5
     #: parameters of this base class that a subclass accepts (through ``**kwargs``) but does not use;
     #: its docstring leaves them out

@@ -6,6 +6,7 @@ from typing import ClassVar
 
 from sb3_traces.common.tabular_algorithm import TabularAlgorithm
 from sb3_traces.ctrace.kernel import c_trace_step
+from sb3_traces.policies.q_table import TabularQPolicy
 
 
 class CTrace(TabularAlgorithm):
@@ -29,6 +30,7 @@ class CTrace(TabularAlgorithm):
     """
 
     name: ClassVar[str] = "ctrace"
+    policy_aliases: ClassVar = {"TabularQPolicy": TabularQPolicy}
     step_function: ClassVar = c_trace_step
     uses_traces: ClassVar[bool] = True
     default_relative_temperature: ClassVar[float] = 0.1  # docs/algorithms.md, "Defaults"

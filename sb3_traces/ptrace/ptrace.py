@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import ClassVar
 
 from sb3_traces.common.tabular_algorithm import TabularAlgorithm
+from sb3_traces.policies.q_table import TabularQPolicy
 from sb3_traces.ptrace.kernel import p_trace_step
 
 
@@ -23,6 +24,7 @@ class PTrace(TabularAlgorithm):
     """
 
     name: ClassVar[str] = "ptrace"
+    policy_aliases: ClassVar = {"TabularQPolicy": TabularQPolicy}
     step_function: ClassVar = p_trace_step
     uses_traces: ClassVar[bool] = True
     default_relative_temperature: ClassVar[float] = 0.02  # docs/algorithms.md, "Defaults"

@@ -6,6 +6,7 @@ from typing import Any, ClassVar
 
 from sb3_traces.common.tabular_algorithm import TabularAlgorithm
 from sb3_traces.common.validation import check_lambda
+from sb3_traces.policies.q_table import TabularQPolicy
 from sb3_traces.q_lambda.kernel import Q_LAMBDA_VARIANTS, QLambdaState, allocate_q_lambda_state, q_lambda_step
 
 
@@ -36,6 +37,7 @@ class QLambda(TabularAlgorithm):
     """
 
     name: ClassVar[str] = "q_lambda"
+    policy_aliases: ClassVar = {"TabularQPolicy": TabularQPolicy}
     step_function: ClassVar = q_lambda_step
     default_relative_temperature: ClassVar[float] = 0.1  # docs/algorithms.md, "Defaults"
     default_learning_rate: ClassVar[float] = 0.1  # docs/algorithms.md, "Defaults"

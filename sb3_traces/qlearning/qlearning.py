@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import ClassVar
 
 from sb3_traces.common.tabular_algorithm import TabularAlgorithm
+from sb3_traces.policies.q_table import TabularQPolicy
 from sb3_traces.qlearning.kernel import q_learning_step
 
 
@@ -18,5 +19,6 @@ class QLearning(TabularAlgorithm):
     """
 
     name: ClassVar[str] = "qlearning"
+    policy_aliases: ClassVar = {"TabularQPolicy": TabularQPolicy}
     step_function: ClassVar = q_learning_step
     default_relative_temperature: ClassVar[float] = 0.01  # docs/algorithms.md, "Defaults"

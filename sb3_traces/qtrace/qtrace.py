@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import ClassVar
 
 from sb3_traces.common.tabular_algorithm import TabularAlgorithm
+from sb3_traces.policies.q_table import TabularQPolicy
 from sb3_traces.qtrace.kernel import q_trace_step
 
 
@@ -20,6 +21,7 @@ class QTrace(TabularAlgorithm):
     """
 
     name: ClassVar[str] = "qtrace"
+    policy_aliases: ClassVar = {"TabularQPolicy": TabularQPolicy}
     step_function: ClassVar = q_trace_step
     uses_traces: ClassVar[bool] = True
     default_relative_temperature: ClassVar[float] = 0.03  # docs/algorithms.md, "Defaults"

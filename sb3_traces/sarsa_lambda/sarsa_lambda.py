@@ -6,6 +6,7 @@ from typing import Any, ClassVar
 
 from sb3_traces.common.tabular_algorithm import TabularAlgorithm
 from sb3_traces.common.validation import check_lambda
+from sb3_traces.policies.q_table import TabularQPolicy
 from sb3_traces.sarsa_lambda.kernel import SarsaLambdaState, allocate_sarsa_lambda_state, sarsa_lambda_step
 
 TRACE_KINDS = ("accumulating", "replacing")
@@ -40,6 +41,7 @@ class SarsaLambda(TabularAlgorithm):
     """
 
     name: ClassVar[str] = "sarsa_lambda"
+    policy_aliases: ClassVar = {"TabularQPolicy": TabularQPolicy}
     step_function: ClassVar = sarsa_lambda_step
     default_relative_temperature: ClassVar[float] = 0.05  # docs/algorithms.md, "Defaults"
     default_learning_rate: ClassVar[float] = 0.1  # docs/algorithms.md, "Defaults"

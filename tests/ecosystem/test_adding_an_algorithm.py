@@ -22,6 +22,7 @@ TINY_ALGORITHM = '''
 from typing import ClassVar
 
 from sb3_traces.common.tabular_algorithm import TabularAlgorithm
+from sb3_traces.policies.q_table import TabularQPolicy
 from sb3_traces.qlearning.kernel import q_learning_step
 
 
@@ -32,6 +33,7 @@ class OneStepQ(TabularAlgorithm):
     """
 
     name: ClassVar[str] = "one_step_q"
+    policy_aliases: ClassVar = {"TabularQPolicy": TabularQPolicy}
     step_function: ClassVar = q_learning_step
 '''
 

@@ -115,7 +115,7 @@ def test_ratios_of_censored_medians_are_bounds():
 
 
 def test_welch_difference_by_hand():
-    from benchmarks.common.stats import difference_ci, verdict
+    from benchmarks.common.stats import difference_ci
 
     a, b = [1.0, 2.0, 3.0], [4.0, 6.0, 8.0]
     difference, half = difference_ci(a, b)
@@ -123,5 +123,4 @@ def test_welch_difference_by_hand():
     df = int((vx + vy) ** 2 / (vx**2 / 2 + vy**2 / 2))  # 2.94 -> 2
     assert difference == -4.0
     assert half == pytest.approx(t_quantile(0.975, df) * math.sqrt(vx + vy))
-    assert verdict(difference, half) == "no clear difference"  # 4.303 * 1.29 > 4
-    assert verdict(-4.0, 1.0) == "lower" and verdict(2.0, 1.0) == "higher"
+    assert half > abs(difference)  # 4.303 * 1.29 > 4: the interval reaches 0
