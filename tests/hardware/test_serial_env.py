@@ -208,7 +208,8 @@ def test_overrun_is_counted(make_env):
 def test_mini_ssc_board_runs_with_dead_reckoned_joints(make_env):
     env, emu, _ = make_env(protocol="mini_ssc", mouse=None)
     env.reset(seed=0)
-    rewards = [env.step(a)[1] for a in (1, 1, 3)]
+    # the lift's size depends on the wall-clock time between steps: end on a lift, so any time lifts
+    rewards = [env.step(a)[1] for a in (3, 1, 1)]
     assert rewards == [0.0, 0.0, 0.0]
     assert env.unwrapped.joints[1] > 0.0  # tripod A lifted by the model of the servos
     assert emu.targets[CAL.channels].all()
