@@ -135,7 +135,7 @@ def comparison_rows(groups: dict[tuple, list[dict[str, Any]]], subject: str, dig
         theirs = results_of(groups[(None, baseline)])
         rows.append([f"{subject} − {baseline}"] + [comparison_text([r[f] for r in mine], [r[f] for r in theirs], digits)
                                                     for f in EPISODIC_MEASURES])
-    if n_step_learners(groups):
+    if len(n_step_learners(groups)) > 1:
         row = [f"{subject} − best n-step DQN of the measure"]
         for field in EPISODIC_MEASURES:
             best = best_n_step(groups, field)

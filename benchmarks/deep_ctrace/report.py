@@ -210,7 +210,7 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
                   "they are reported as recorded and do not all repeat on this machine now"
                   + (f" (of the suite's CartPole-v1 runs at the same settings, {same} of {compared} repeat the "
                      "first protocol's run of the same learner and seed field for field)." if compared else "."), ""]
-    for field in ("greedy_mean", "auc"):
+    for field in EPISODIC_MEASURES:
         table = answer_table(records, field)
         if table:
             lines += [f"## The answer: {EPISODIC_MEASURES[field]}", "", table, ""]

@@ -38,7 +38,7 @@ COMMITTED = Path(__file__).resolve().parents[2] / "benchmarks" / "results" / "de
 
 TINY = {
     "steps": {CARTPOLE: 400, LUNARLANDER: 200, NOISY_CARTPOLE: 300, NONMARKOV: 200, HEXAPOD: 1_000},
-    "grid": [(CARTPOLE, [DQN, dqn_n(3), CTRACE, PTRACE], range(2)), (LUNARLANDER, [DQN, CTRACE], range(1)),
+    "grid": [(CARTPOLE, [DQN, dqn_n(3), dqn_n(10), CTRACE, PTRACE], range(2)), (LUNARLANDER, [DQN, CTRACE], range(1)),
              (NONMARKOV, [DQN_SB3, PTRACE_SB3], range(1)), (HEXAPOD, [CTRACE_SB3], range(1)),
              (NOISY_CARTPOLE, [CTRACE_SB3], range(1))],
     "noise_levels": (0.0, 0.08),
@@ -54,12 +54,12 @@ def tiny_scale(monkeypatch):
 def test_tiny_grid_end_to_end(tmp_path, tiny_scale):
     serial = SweepOptions(workers=1, progress_bar=False)
     records = cli.run("quick", tmp_path, serial)
-    assert len(records) == 8 + 2 + 2 + 1 + 3 == len((tmp_path / "results.jsonl").read_text().splitlines())
+    assert len(records) == 10 + 2 + 2 + 1 + 3 == len((tmp_path / "results.jsonl").read_text().splitlines())
     report = (tmp_path / "report.md").read_text()
     for title in ("## The answer: greedy return", "## CartPole-v1", "## LunarLander-v3", "Noisy pole-and-cart",
                   "Non-Markov", "Hexapod"):
         assert title in report
-    assert "CTraceDQN − best n-step DQN of the measure" in report and "8/8 models" in report
+    assert "CTraceDQN − best n-step DQN of the measure" in report and "10/10 models" in report
     for figure in ("cartpole_v1.png", "lunarlander_v3.png", "noisy_cartpole_noise.png", "noisy_cartpole_curves.png",
                    "nonmarkov.png", "hexapod.png"):
         assert (tmp_path / figure).read_bytes()[:4] == b"\x89PNG"
