@@ -67,7 +67,7 @@ MAIN = (DQN_SB3, CTRACE_SB3, DQN_ZOO, CTRACE_ZOO)
 
 #: seeds of the paper scale's suite: as many as the CPU budget of one afternoon on a shared 2-core
 #: machine completed for both of its learners (the report gives the cost)
-PAPER_SEEDS = 10
+PAPER_SEEDS = 6
 #: the paper scale's suite: CartPole-v1, C-Trace against the n-step DQN of its own mean segment
 #: length (the question: C-Trace's cut, or just longer returns?), seed by seed; the other learners
 #: and domains are the full scale's
