@@ -181,7 +181,7 @@ def test_gait_table_is_the_gait():
 def test_hill_climb_finds_the_target_of_a_known_score(monkeypatch, tmp_path):
     target = np.arange(N_BOXES) % 4
 
-    def agreement(table, seeds, steps):  # score: entries equal to the target; every box visited
+    def agreement(table, seeds, steps, env_kwargs=None):  # score: entries equal to the target; every box visited
         return float((table == target).sum()), Counter({b: N_BOXES - b for b in range(N_BOXES)})
 
     monkeypatch.setattr(hexapod_best_box, "evaluate_table", agreement)
