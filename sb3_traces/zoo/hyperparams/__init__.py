@@ -50,7 +50,7 @@ def _run(recommendation: Recommendation) -> dict[str, Any]:
 #: the Box-observation envs are for deep RL, not a table
 ENV_RUNS: dict[str, dict[str, Any]] = {
     **{env_id: _run(r) for env_id, r in RECOMMENDED.items()
-       if env_id not in ("NoisyCartPole-v0", "HexapodContinuous-v0", "PuddleWorld-v0")},
+       if env_id not in ("NoisyCartPole-v0", "HexapodContinuous-v0", "HexapodPhysicsContinuous-v0", "PuddleWorld-v0")},
     "default": _run(DEFAULT),
 }
 
