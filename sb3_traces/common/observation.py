@@ -9,6 +9,7 @@ from gymnasium import spaces
 #: this package's Box-observation envs -> the registered env observing the same task as a table row
 TABULAR_FORMS = {
     "HexapodContinuous-v0": "Hexapod-v0",
+    "HexapodPhysicsContinuous-v0": "HexapodPhysics-v0",
     "NoisyCartPole-v0": "NoisyCartPoleBoxes-v0",  # the 162 BOXES of pole.c
     "PuddleWorld-v0": "PuddleWorldGrid-v0",
 }

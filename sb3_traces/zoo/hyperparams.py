@@ -27,6 +27,7 @@ from typing import Any
 
 import gymnasium as gym
 
+from sb3_traces.common.observation import TABULAR_FORMS
 from sb3_traces.ctrace_dqn.zoo_settings import ENTRIES as DEEP_ENTRIES
 from sb3_traces.envs.registration import NAMESPACE
 from sb3_traces.recommended import DEFAULT, RECOMMENDED, Recommendation
@@ -47,10 +48,10 @@ def _run(recommendation: Recommendation) -> dict[str, Any]:
 
 
 #: env id -> run length, callbacks and settings of the tabular learners ("default": rl-zoo3's
-#: fallback); the Box-observation envs are for deep RL, not a table
+#: fallback); the Box-observation envs (``TABULAR_FORMS``) are for deep RL, not a table
 TABULAR_RUNS: dict[str, dict[str, Any]] = {
     **{env_id: _run(r) for env_id, r in RECOMMENDED.items()
-       if env_id not in ("NoisyCartPole-v0", "HexapodContinuous-v0", "PuddleWorld-v0")},
+       if env_id not in TABULAR_FORMS},
     "default": _run(DEFAULT),
 }
 
