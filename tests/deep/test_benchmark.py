@@ -118,10 +118,11 @@ def test_full_grid_has_every_learner_on_every_suite_domain_with_ten_seeds():
 
 @pytest.mark.skipif(importlib.util.find_spec("rl_zoo3") is None, reason="rl-zoo3 is not installed")
 def test_tuned_settings_are_rl_zoo3s_own():
-    import rl_zoo3
+    """Read from the installed package's file without importing rl-zoo3 (which patches gymnasium)."""
     import yaml
 
-    table = yaml.safe_load((Path(rl_zoo3.__file__).parent / "hyperparams" / "dqn.yml").read_text())
+    folder = Path(importlib.util.find_spec("rl_zoo3").submodule_search_locations[0])
+    table = yaml.safe_load((folder / "hyperparams" / "dqn.yml").read_text())
     for domain, entry in RL_ZOO_DQN.items():
         theirs = dict(table[domain])
         theirs.pop("policy")
