@@ -125,7 +125,7 @@ def test_train_an_sb3_algorithm_by_name_with_the_same_scalars(tmp_path, capsys):
         (["train", "ctrace", "NonMarkov-v0", "--hyperparams", "temperature=-1"], "temperature must be > 0"),
         (["train", "ctrace", "NonMarkov-v0", "--hyperparams", "temprature=1"], "unexpected keyword argument 'temprature'"),
         (["train", "ctrace", "NonMarkov-v0", "--hyperparams", "temperature"], "key=value"),
-        (["train", "ctrace", "PuddleWorld-v0"], "DiscretizeObservation(env, bins=...), or use the tabular form of this package's envs: 'Hexapod-v0' for 'HexapodContinuous-v0', 'NoisyCartPoleBoxes-v0' for 'NoisyCartPole-v0', 'PuddleWorldGrid-v0' for 'PuddleWorld-v0' (the pole-and-cart's gives the 162 BOXES of pole.c). (on the command line: --discretize BINS)"),
+        (["train", "ctrace", "PuddleWorld-v0"], "DiscretizeObservation(env, bins=...), or use the tabular form of this package's envs: 'Hexapod-v0' for 'HexapodContinuous-v0', 'HexapodPhysics-v0' for 'HexapodPhysicsContinuous-v0', 'NoisyCartPoleBoxes-v0' for 'NoisyCartPole-v0', 'PuddleWorldGrid-v0' for 'PuddleWorld-v0' (the pole-and-cart's gives the 162 BOXES of pole.c). (on the command line: --discretize BINS)"),
         (["train", "ctrace", "NoisyCartPole-v0", "--discretize", "6"], "infinite low bound; pass low=..."),
         (["train", "sac", "NonMarkov-v0"], "cannot build SAC on NonMarkov-v0"),
         (["train", "ctrace", "NoisyCartPoleBoxes-v0", "--env-kwargs", "reward_mode='never'"], "reward_mode must be"),

@@ -1,6 +1,7 @@
 """SIGTERM and SIGHUP, like Ctrl-C, send an open robot home, then end the process as the signal
 does; the handlers before the env's are back once it closes."""
 
+import gc
 import json
 import os
 import select
@@ -65,6 +66,17 @@ def test_a_terminating_signal_sends_the_servos_home_then_ends_the_process(tmp_pa
         assert not emulator.targets.any()  # home is "off" on this board: no pulses
 
 
+@pytest.fixture
+def no_env_open():
+    """Start with no serial env tracked: an env another test left open would keep the handlers
+    installed, and these tests watch them come and go."""
+    gc.collect()
+    for env in list(estop._live):
+        estop.unregister(env)
+    yield
+
+
+@pytest.mark.usefixtures("no_env_open")
 def test_the_previous_handlers_are_back_after_close(make_env):
     def mine(signum, frame):
         pass
@@ -83,6 +95,7 @@ def test_the_previous_handlers_are_back_after_close(make_env):
         signal.signal(signal.SIGTERM, before[signal.SIGTERM])
 
 
+@pytest.mark.usefixtures("no_env_open")
 def test_a_callable_previous_handler_runs_after_the_e_stop(make_env):
     calls = []
     before = signal.signal(signal.SIGTERM, lambda signum, frame: calls.append(signum))
