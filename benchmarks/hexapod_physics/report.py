@@ -212,7 +212,7 @@ def write_report(stages: dict[str, list[dict[str, Any]]], rules: dict[str, Any],
         summary["deep"] = {row[0]: row[1] for row in deep_rows}
     if stages["markov"]:
         lines += ["## How non-Markov are the boxes?", "",
-                  "The kinematic experiment's measure (`benchmarks/hexapod_markov.py`): within a (box, action), the "
+                  "The kinematic experiment's measure (`benchmarks/hexapod/markov.py`): within a (box, action), the "
                   "share of the next box's uncertainty and of the reward's and discounted return's (γ 0.9) "
                   "variance that the previous (box, action) explains, less a within-context permutation baseline; "
                   "the last column is the same share explained by where the encoded positions sit inside their box "
