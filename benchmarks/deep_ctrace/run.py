@@ -26,9 +26,8 @@ from stable_baselines3.common.monitor import Monitor
 from benchmarks.deep_ctrace.protocol import CURVE_BINS, EPISODE_STEPS, EVAL_EPISODES, HEXAPOD, NONMARKOV, NOISY_CARTPOLE
 from benchmarks.hexapod.protocol import EVAL_STEPS
 from benchmarks.hexapod.rollouts import ForwardMickeys, per_window
-from benchmarks.nonmarkov.protocol import BLOCK, TRIAL_STEPS
-from benchmarks.nonmarkov.run import greedy_policy
-from benchmarks.nonmarkov.reference import deterministic, memoryless_payoff
+from benchmarks.nonmarkov.protocol import TRIAL_STEPS
+from benchmarks.nonmarkov.run import payoff_measures
 from sb3_traces.registry import ALGOS
 
 #: the cart-poles: an evaluation episode "balances" at their 500-step limit
@@ -102,14 +101,8 @@ def reloaded_acts_the_same(model: Any, observations: np.ndarray) -> bool:
 def nonmarkov_measures(model: Any, env: Monitor, key: dict[str, Any]) -> dict[str, Any]:
     """Average payoff per trial (learning included), its curve, the greedy policy and its exact payoff."""
     trials = key["settings"]["steps"] // TRIAL_STEPS
-    payoffs = np.asarray(env.get_episode_rewards()[:trials])
-    policy = greedy_policy(model)
-    return {
-        "online_mean": float(payoffs.mean()),
-        "curve": [round(float(b), 4) for b in payoffs.reshape(-1, BLOCK).mean(axis=1)],
-        "greedy_policy": "".join(map(str, policy)),
-        "greedy_mean": memoryless_payoff(deterministic(policy)),
-    }
+    mean, curve, policy, greedy = payoff_measures(np.asarray(env.get_episode_rewards()[:trials]), model)
+    return {"online_mean": mean, "curve": curve, "greedy_policy": policy, "greedy_mean": greedy}
 
 
 def hexapod_measures(model: Any, env: Monitor, key: dict[str, Any]) -> dict[str, Any]:

@@ -23,6 +23,14 @@ def greedy_policy(model: Any) -> tuple[int, ...]:
     return tuple(int(model.predict(np.array([s]), deterministic=True)[0][0]) for s in range(4))
 
 
+def payoff_measures(payoffs: np.ndarray, model: Any) -> tuple[float, list[float], str, float]:
+    """``(mean payoff per trial, its curve in blocks of BLOCK trials, the greedy policy as a string,
+    that policy's exact payoff)``: the measures of a run on the non-Markov problem."""
+    policy = greedy_policy(model)
+    curve = [round(float(b), 4) for b in payoffs.reshape(-1, BLOCK).mean(axis=1)]
+    return float(payoffs.mean()), curve, "".join(map(str, policy)), memoryless_payoff(deterministic(policy))
+
+
 def run_nonmarkov(key: dict[str, Any]) -> dict[str, Any]:
     """One run: learn for ``trials`` trials, return the average payoff per trial and the curve."""
     import sb3_traces  # noqa: F401  (registers the envs in a fresh worker)
@@ -39,13 +47,8 @@ def run_nonmarkov(key: dict[str, Any]) -> dict[str, Any]:
     payoffs = np.asarray(env.get_episode_rewards()[:trials])
     if payoffs.size != trials:
         raise RuntimeError(f"{name} ran {payoffs.size} trials, expected {trials}")
-    policy = greedy_policy(model)
-    return {
-        "mean_payoff": float(payoffs.mean()),
-        "curve": [round(float(b), 4) for b in payoffs.reshape(-1, BLOCK).mean(axis=1)],
-        "greedy_policy": "".join(map(str, policy)),
-        "greedy_payoff": memoryless_payoff(deterministic(policy)),
-    }
+    mean, curve, policy, greedy = payoff_measures(payoffs, model)
+    return {"mean_payoff": mean, "curve": curve, "greedy_policy": policy, "greedy_payoff": greedy}
 
 
 def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
