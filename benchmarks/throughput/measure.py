@@ -42,6 +42,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 import sb3_traces  # noqa: F401  (registers the envs)
+from benchmarks.hexapod_physics.throughput import measure as physics_rates
 from benchmarks.throughput.reference_loop import check_same_work, hand_written_q_learning
 from sb3_traces.common.action_selection import BOLTZMANN
 from sb3_traces.common.docstrings import first_sentence
@@ -282,6 +283,18 @@ def _pairs(values) -> str:
     return ", ".join(f"{x:.2f}" for x in sorted(values))
 
 
+def physics_sentence(r: dict[str, Any]) -> str:
+    """The physics robot's env rate as a ratio to ``Hexapod-v0``'s, measured in this process."""
+    if "physics" not in r:  # a report written before the physics robot was measured here
+        return "Not measured in this run."
+    rates = r["physics"]
+    return (f"Random actions, continuing, {r['physics_steps']:,} timed steps each "
+            f"(`benchmarks.hexapod_physics.throughput`): `HexapodPhysics-v0` {rates['HexapodPhysics-v0']:,.0f} steps/s, "
+            f"`Hexapod-v0` {rates['Hexapod-v0']:,.0f} steps/s, a ratio of {rates['ratio']:.4f} "
+            f"(1 / {1 / rates['ratio']:,.0f}); a 20,000-step run of the physics robot costs "
+            f"{rates['seconds_per_20000']:.0f} s of one core.")
+
+
 def write_report(r: dict[str, Any], path: pathlib.Path) -> str:
     bare = r["bare_steps_per_s"]
     names = list(r["learn_ratios"])
@@ -347,6 +360,10 @@ def write_report(r: dict[str, Any], path: pathlib.Path) -> str:
         f"SB3's DQN (MlpPolicy, defaults) on `{DEEP_ENV_ID}`: {dqn:,.0f} steps/s; `CTrace.learn` runs "
         f"{ctrace_learn / dqn:,.0f}x that ({_verdict(ctrace_learn / dqn, TARGETS['tabular_vs_dqn'])} for the 20x target), "
         f"the compiled runner {_median(r['path_rates'][noisy]['ctrace']) / dqn:,.0f}x.",
+        "",
+        "## The MuJoCo hexapod against the kinematic one",
+        "",
+        physics_sentence(r),
         "",
         "## Projected cost of the experiment-1 grid",
         "",
@@ -484,6 +501,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         r["hand_rates"][key] = [hand_loop_steps_per_s(n(4_000_000), level) for _ in range(hand_pairs)]
     print("DQN ...", flush=True)
     r["dqn_steps_per_s"] = dqn_steps_per_s(n(5_000))
+    print("HexapodPhysics-v0 against Hexapod-v0 ...", flush=True)
+    r["physics_steps"] = n(2_000)
+    r["physics"] = physics_rates(r["physics_steps"])
     r["reward_intervals"], r["state_counts"], r["state_sweep_interval"] = list(REWARD_INTERVALS), list(STATE_COUNTS), 10
     r["sparsity_ns"] = {name: [] for name in SPARSITY_ALGOS}
     r["states_ns"] = {name: [] for name in SPARSITY_ALGOS}
