@@ -40,7 +40,7 @@ SETUP = {
 }
 #: commands not run, and why
 SKIP = {
-    'python -m pytest -m "not slow" -q': "the test suite itself (it includes this test)",
+    'python -m pytest -m "not slow" -n auto -q': "the test suite itself (it includes this test)",
     "tensorboard --logdir runs": "a server that runs until stopped",
     "python -m sb3_traces.zoo train --algo ctrace --env HexapodSerial-v0 --eval-freq -1 --env-kwargs "
     "port:\"'/dev/ttyACM0'\" calibration:\"'hexapod.json'\" mouse:\"'evdev:/dev/input/event5'\"": "needs the robot",

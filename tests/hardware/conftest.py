@@ -1,12 +1,15 @@
 """Fixtures: an emulator plugged in as ``hexapod://<unique name>``, an env on one, a hand-driven clock."""
 
+import gc
 import itertools
+import signal
 
 import gymnasium as gym
 import pytest
 import serial
 
 import sb3_traces.hardware  # noqa: F401  (adds the hexapod:// URL handler)
+from sb3_traces.hardware import estop
 from sb3_traces.hardware.emulator import HexapodEmulator
 from sb3_traces.hardware.urlhandler.protocol_hexapod import plug, unplug
 from tests.hardware.emulated import FAST
@@ -76,3 +79,22 @@ def make_env(bench):
     yield make
     for env in envs:
         env.close()
+
+
+@pytest.fixture
+def no_env_open():
+    """Start with no serial env tracked: an env another test left open would keep the handlers
+    installed, and these tests watch them come and go."""
+    gc.collect()
+    for env in list(estop._live):
+        estop.unregister(env)
+    yield
+
+
+@pytest.fixture
+def interactive_ctrl_c(no_env_open):
+    """SIGINT as an interactive Python has it (raise KeyboardInterrupt), whatever the test runner set:
+    pytest-xdist's workers ignore it, and an env respects an ignored signal."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)

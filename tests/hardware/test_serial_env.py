@@ -154,6 +154,7 @@ def test_exception_inside_step_sends_the_robot_home(make_env, monkeypatch):
     assert not emu.targets.any()
 
 
+@pytest.mark.usefixtures("interactive_ctrl_c")
 def test_ctrl_c_sends_the_robot_home_then_interrupts(make_env):
     env, emu, _ = make_env()
     env.reset(seed=0)

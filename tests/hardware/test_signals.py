@@ -1,7 +1,6 @@
 """SIGTERM and SIGHUP, like Ctrl-C, send an open robot home, then end the process as the signal
 does; the handlers before the env's are back once it closes."""
 
-import gc
 import json
 import os
 import select
@@ -66,16 +65,6 @@ def test_a_terminating_signal_sends_the_servos_home_then_ends_the_process(tmp_pa
         assert not emulator.targets.any()  # home is "off" on this board: no pulses
 
 
-@pytest.fixture
-def no_env_open():
-    """Start with no serial env tracked: an env another test left open would keep the handlers
-    installed, and these tests watch them come and go."""
-    gc.collect()
-    for env in list(estop._live):
-        estop.unregister(env)
-    yield
-
-
 @pytest.mark.usefixtures("no_env_open")
 def test_the_previous_handlers_are_back_after_close(make_env):
     def mine(signum, frame):
@@ -133,3 +122,16 @@ def test_a_board_reporting_its_watchdog_off_warns_once(make_env):
         env.unwrapped._disconnect()
         env.reset()  # a reconnect does not warn again
     assert len([w for w in record if "Serial timeout off" in str(w.message)]) == 1
+
+
+@pytest.mark.usefixtures("no_env_open")
+def test_an_ignored_signal_stays_ignored(make_env):
+    """A process that ignores SIGINT (a background job, a test runner's worker) keeps ignoring it."""
+    before = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        env, _, _ = make_env()
+        env.reset(seed=0)
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+        assert signal.getsignal(signal.SIGTERM) is estop._on_signal
+    finally:
+        signal.signal(signal.SIGINT, before)
