@@ -20,8 +20,17 @@ def test_the_gait_walks_over_the_wire_on_the_physics_robot():
     emulator = plug("physics0", PhysicsEmulator(seed=0, time_scale=TIME_SCALE))
     env = gym.make("HexapodSerial-v0", port="hexapod://physics0",
                    **{**FAST, "control_period": 0.36 / TIME_SCALE})
+    answers = []
+
+    def recording(read_pulses):
+        def read():
+            answers.append(read_pulses())
+            return answers[-1]
+        return read
+
     try:
-        obs, _ = env.reset(seed=0)
+        obs, _ = env.reset(seed=0)  # connects to the board
+        env.unwrapped.board.read_pulses = recording(env.unwrapped.board.read_pulses)
         forward = 0
         for _ in range(15):
             obs, reward, terminated, truncated, info = env.step(alternating_tripod_gait(obs))
@@ -29,7 +38,10 @@ def test_the_gait_walks_over_the_wire_on_the_physics_robot():
             forward += info["forward_mickeys"]
         assert forward > 500  # the gait walks ~150 mickeys a step on the physics robot
         assert emulator.body_mm[0] > 50.0
-        np.testing.assert_allclose(env.unwrapped.joints, emulator.robot.commanded, atol=0.02)  # read back
+        # the joints are the board's read-back positions (the emulator's ramp moves on in real time
+        # after the read, so its state now is not the answer the env got)
+        np.testing.assert_array_equal(env.unwrapped.joints, env.unwrapped.calibration.joints(answers[-1]))
+        assert len(answers) >= 15
     finally:
         env.close()
         unplug("physics0")
