@@ -65,14 +65,14 @@ CTRACE_ZOO_JUDGED = ("ctrace_dqn", "zoo", {"cut_rule": "training"})
 PTRACE_SB3, PTRACE_ZOO = ("ptrace_dqn", "sb3", {}), ("ptrace_dqn", "zoo", {})
 MAIN = (DQN_SB3, CTRACE_SB3, DQN_ZOO, CTRACE_ZOO)
 
-#: seeds of the paper scale's suite: as many as the CPU budget of one afternoon on a shared 2-core
-#: machine completed for both of its learners (the report gives the cost)
-PAPER_SEEDS = 6
-#: the paper scale's suite: CartPole-v1, C-Trace against the n-step DQN of its own mean segment
-#: length (the question: C-Trace's cut, or just longer returns?), seed by seed; the other learners
-#: and domains are the full scale's
+#: seeds of the paper scale's suite: CartPole-v1 with every learner of the comparison, as many
+#: seeds as the CPU budget of a shared 2-core machine allowed (the report gives the cost)
+PAPER_SEEDS = 10
+#: the paper scale's suite: CartPole-v1, every learner (DQN, n-step DQN at 3, 10 and C-Trace's own
+#: mean segment length, CTraceDQN, PTraceDQN), seed by seed; the other suite domains are the full
+#: scale's
 PAPER_SUITE: list[tuple[str, list[Learner], range]] = [
-    (CARTPOLE, [CTRACE, dqn_n(MATCHED_N[CARTPOLE])], range(PAPER_SEEDS)),
+    (CARTPOLE, suite_learners(CARTPOLE), range(PAPER_SEEDS)),
 ]
 
 #: the runs of the first protocol, kept as recorded (on an earlier library stack): CartPole-v1 at

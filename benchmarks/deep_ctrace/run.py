@@ -147,6 +147,12 @@ def deterministic_torch(threads: int = TORCH_THREADS) -> dict[str, Any]:
     }
 
 
+def build_model(key: dict[str, Any], env: gym.Env) -> Any:
+    """``key``'s learner on ``env``, with its settings' constructor keywords (``DQN n=k``: SB3's
+    ``DQN(n_steps=k)``, which replays from its ``NStepReplayBuffer``)."""
+    return ALGOS[key["algorithm"]]("MlpPolicy", env, seed=key["seed"], device="cpu", verbose=0, **key["settings"]["kwargs"])
+
+
 def run_deep_ctrace(key: dict[str, Any]) -> dict[str, Any]:
     """One run: train ``key``'s learner for its budget, then measure (module docstring)."""
     import sb3_traces  # noqa: F401  (registers the envs in a fresh worker)
@@ -155,7 +161,7 @@ def run_deep_ctrace(key: dict[str, Any]) -> dict[str, Any]:
     cpu_start = time.process_time()
     settings = key["settings"]
     env = Monitor(make_env(key["domain"], settings["env"]))
-    model = ALGOS[key["algorithm"]]("MlpPolicy", env, seed=key["seed"], device="cpu", verbose=0, **settings["kwargs"])
+    model = build_model(key, env)
     model.learn(total_timesteps=settings["steps"])
     result = MEASURES.get(key["domain"], episodic_measures)(model, env, key)
     if hasattr(model, "horizon"):  # the trace learners: how far their returns reach at the end

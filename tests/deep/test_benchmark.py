@@ -97,14 +97,22 @@ def test_the_suite_runs_each_domain_at_its_tuned_settings_and_length():
                 {k: v for k, v in entry.items() if k != "n_timesteps"}
 
 
-def test_paper_grid_runs_ctrace_against_its_own_n_step_length_first_seed_by_seed():
+def test_paper_grid_runs_every_cartpole_learner_first_seed_by_seed():
     keys = make_keys("paper")
     suite = [k for k in keys if k["settings"]["hyper"] == "tuned"]
     assert keys[:len(suite)] == suite and {k["domain"] for k in suite} == {CARTPOLE}
     learners = [(k["algorithm"], k["settings"]["kwargs"].get("n_steps", 1), k["seed"]) for k in suite]
+    assert protocol.PAPER_SEEDS == 10
     assert learners == [(algorithm, n, seed) for seed in range(protocol.PAPER_SEEDS)
-                        for algorithm, n in (("ctrace_dqn", 1), ("dqn", MATCHED_N[CARTPOLE]))]
+                        for algorithm, n in (("dqn", 1), ("dqn", 3), ("dqn", 10), ("dqn", MATCHED_N[CARTPOLE]),
+                                             ("ctrace_dqn", 1), ("ptrace_dqn", 1))]
     assert len({run_id(k) for k in keys}) == len(keys)
+
+
+def test_paper_grid_keeps_every_committed_run():
+    """The runs already recorded are the grid's own (same keys): a resumed sweep skips them."""
+    committed = {json.loads(line)["id"] for line in COMMITTED.read_text().splitlines()}
+    assert committed <= {run_id(k) for k in make_keys("paper")}
 
 
 def test_full_grid_has_every_learner_on_every_suite_domain_with_ten_seeds():
