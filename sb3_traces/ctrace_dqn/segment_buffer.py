@@ -81,6 +81,8 @@ class SegmentReplayBuffer(ReplayBuffer):
         self.gamma = float(gamma)
         self.horizon = horizon
         self._horizon = check_horizon(horizon)
+        if isinstance(judge_chunk, bool) or not isinstance(judge_chunk, (int, np.integer)) or judge_chunk < 1:
+            raise ValueError(f"judge_chunk must be a whole number of steps >= 1; got {judge_chunk!r}")
         self.judge_chunk = int(judge_chunk)
         self.policy_actions = np.zeros((self.buffer_size, self.n_envs), dtype=bool)
 

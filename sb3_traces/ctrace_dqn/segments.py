@@ -42,11 +42,18 @@ def segment_lengths(episode_ends, policy_actions, starts, envs, newest, horizon,
     size = episode_ends.shape[0]
     lengths = np.empty(starts.shape[0], dtype=np.int64)
     for j in range(starts.shape[0]):
-        k, e, n = starts[j], envs[j], 1
-        while episode_ends[k, e] == 0 and k != newest and n != horizon:
+        k, e, n, stopped = starts[j], envs[j], 1, False
+        for _ in range(size):  # one lap of the ring at most: the newest step stops every segment
+            if episode_ends[k, e] != 0 or k == newest or n == horizon:
+                stopped = True
+                break
             k = (k + 1) % size
             if judge_actions and not policy_actions[k, e]:
+                stopped = True
                 break
             n += 1
+        if not stopped:
+            raise ValueError("segment_lengths: no segment end within one lap of the ring; newest must be "
+                             "a ring position (0 <= newest < size)")
         lengths[j] = n
     return lengths

@@ -1,10 +1,12 @@
 """The segment rule on a ring buffer with several envs, against a reference that walks each env's
 steps in time order; re-judging the cuts against a network gives the stored rule's segments when
-the stored flags came from the same greedy choice; the flags stored while acting."""
+the stored flags came from the same greedy choice; the flags stored while acting; a segment that
+could not end is an error."""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import torch as th
 from gymnasium import spaces
 from hypothesis import given, settings
@@ -12,6 +14,7 @@ from hypothesis import strategies as st
 
 from sb3_traces import CTraceDQN
 from sb3_traces.ctrace_dqn import SegmentReplayBuffer
+from sb3_traces.ctrace_dqn.segments import UNBOUNDED, segment_lengths
 from tests.core.tiny_envs import TwoStepMDP
 from tests.deep.helpers import linear_tabular_model
 
@@ -86,3 +89,21 @@ def test_a_tied_other_action_is_non_policy():
     model.learn(200)
     buffer = model.replay_buffer
     np.testing.assert_array_equal(buffer.policy_actions[:200, 0], buffer.actions[:200, 0, 0] == 0)
+
+
+@pytest.mark.parametrize("newest", [4, -1])
+def test_a_segment_that_cannot_end_is_an_error_not_a_hang(newest):
+    """No episode end, no non-policy action, no horizon: only the newest step stops a segment; a
+    newest position off the ring used to loop for ever."""
+    ends, policy = np.zeros((4, 1), dtype=np.float32), np.ones((4, 1), dtype=bool)
+    starts, envs = np.array([0]), np.array([0])
+    with pytest.raises(ValueError, match="no segment end within one lap of the ring"):
+        segment_lengths(ends, policy, starts, envs, newest, UNBOUNDED, True)
+    assert segment_lengths(ends, policy, starts, envs, 3, UNBOUNDED, True).tolist() == [4]  # the whole ring
+
+
+@pytest.mark.parametrize("judge_chunk", [0, -2, 1.5])
+def test_judge_chunk_below_one_step_is_refused(judge_chunk):
+    """A chunk of 0 steps would judge nothing and never close a segment."""
+    with pytest.raises(ValueError, match="judge_chunk must be a whole number of steps >= 1"):
+        SegmentReplayBuffer(8, spaces.Box(-1, 1, (1,)), spaces.Discrete(2), judge_chunk=judge_chunk, device="cpu")
