@@ -61,6 +61,14 @@ def mean_text(interval: Any, digits: int) -> str:
     return f"{interval.estimate:.{digits}f} ± {(interval.high - interval.low) / 2:.{digits}f}"
 
 
+def seed_counts(groups: dict[tuple, list[dict[str, Any]]], names: list[str | None]) -> str:
+    """The seed count of the learners ``names`` that ran: one number when they share it."""
+    counts = {name: len(groups[(None, name)]) for name in names if (None, name) in groups}
+    if len(set(counts.values())) == 1:
+        return str(next(iter(counts.values())))
+    return ", ".join(f"{name} {count}" for name, count in counts.items())
+
+
 def answer_table(records: list[dict[str, Any]], field: str) -> str:
     """Per suite domain: rl-zoo3's published score, CTraceDQN, DQN and the best n-step DQN on
     ``field`` (where they ran), and the verdicts on "CTraceDQN ahead" of each."""
@@ -72,7 +80,7 @@ def answer_table(records: list[dict[str, Any]], field: str) -> str:
             continue
         digits = SUITE_DIGITS[domain]
         published = RL_ZOO_PUBLISHED[domain]
-        row = [domain, len(groups[(None, "CTraceDQN")]),
+        row = [domain, seed_counts(groups, ["CTraceDQN", "DQN", answer["best"]]),
                f"{published[0]:.1f} ± {published[1]:.1f} (1 run)" if field == "greedy_mean" else "-",
                mean_text(answer["ctrace"], digits)]
         for name in ("vs_dqn", "vs_best"):
@@ -113,13 +121,13 @@ def suite_sections(records: list[dict[str, Any]], out: Path) -> list[str]:
         if not groups:
             continue
         digits = SUITE_DIGITS[domain]
-        group = next(iter(groups.values()))
-        steps = group[0]["key"]["settings"]["steps"]
+        runs = [record for group in groups.values() for record in group]
+        steps = runs[0]["key"]["settings"]["steps"]
         published = RL_ZOO_PUBLISHED[domain]
         reloaded = [r["result"]["reloaded_acts_the_same"] for g in groups.values() for r in g]
         lines += [f"## {domain}", "",
                   f"rl-zoo3's tuned DQN settings for {domain} ({steps:,} steps; the settings are in every record's "
-                  f"key); seeds {seeds_text(group)}. rl-zoo3's published DQN score: {published[0]:.1f} ± "
+                  f"key); seeds {seeds_text(runs)}. rl-zoo3's published DQN score: {published[0]:.1f} ± "
                   f"{published[1]:.1f} (one trained agent, std over its evaluation episodes).", "",
                   suite_table(groups, digits), "", comparison_table(groups, digits), "",
                   f"Saved, loaded and checked to act the same on the evaluation observations: {sum(reloaded)}/{len(reloaded)} models.", ""]
