@@ -66,8 +66,9 @@ PTRACE_SB3, PTRACE_ZOO = ("ptrace_dqn", "sb3", {}), ("ptrace_dqn", "zoo", {})
 MAIN = (DQN_SB3, CTRACE_SB3, DQN_ZOO, CTRACE_ZOO)
 
 #: seeds of the paper scale's suite: CartPole-v1 with every learner of the comparison, as many
-#: seeds as the CPU budget of a shared 2-core machine allowed (the report gives the cost)
-PAPER_SEEDS = 10
+#: seeds as the CPU budget of a shared 2-core machine completed for all of them (the report gives
+#: the cost; 10 were planned: raise it and rerun the scale, the sweep resumes)
+PAPER_SEEDS = 7
 #: the paper scale's suite: CartPole-v1, every learner (DQN, n-step DQN at 3, 10 and C-Trace's own
 #: mean segment length, CTraceDQN, PTraceDQN), seed by seed; the other suite domains are the full
 #: scale's

@@ -102,7 +102,6 @@ def test_paper_grid_runs_every_cartpole_learner_first_seed_by_seed():
     suite = [k for k in keys if k["settings"]["hyper"] == "tuned"]
     assert keys[:len(suite)] == suite and {k["domain"] for k in suite} == {CARTPOLE}
     learners = [(k["algorithm"], k["settings"]["kwargs"].get("n_steps", 1), k["seed"]) for k in suite]
-    assert protocol.PAPER_SEEDS == 10
     assert learners == [(algorithm, n, seed) for seed in range(protocol.PAPER_SEEDS)
                         for algorithm, n in (("dqn", 1), ("dqn", 3), ("dqn", 10), ("dqn", MATCHED_N[CARTPOLE]),
                                              ("ctrace_dqn", 1), ("ptrace_dqn", 1))]
