@@ -35,7 +35,6 @@ from benchmarks.hexapod_physics.protocol import (
     MARKOV_ENVS,
     MARKOV_REWARD_UNITS,
     MODEL_SEED,
-    REWARD_UNIT,
     SCALES,
     grid_settings,
     learner_settings,
@@ -127,18 +126,13 @@ def chosen_cells(rules: dict[str, Any]) -> list[tuple[float, float, float]]:
     return list(dict.fromkeys(rules["per_learner"][name] for name in LEARNERS))
 
 
-def relative(temperature: float) -> float:
-    """A temperature in units of the gait's reward per step."""
-    return temperature / REWARD_UNIT
-
-
 def grid_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str, Any]]:
     """Each learner at its own chosen cell, reported seeds."""
     keys = []
     for name in LEARNERS:
         multiple, temperature, gamma = rules["per_learner"][name]
         keys += make_grid([name], [ENV_ID], config["seeds"], [learner_settings(
-            multiple, relative(temperature), gamma, config["steps"], config["checkpoints"])])
+            multiple, temperature, gamma, config["steps"], config["checkpoints"])])
     return keys
 
 

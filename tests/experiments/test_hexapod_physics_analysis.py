@@ -7,7 +7,7 @@ from benchmarks.hexapod_physics.protocol import learner_settings
 GAIT = 15_000.0
 
 
-def _record(name, seed, level, greedy, steps=5_000, temperature=0.16):
+def _record(name, seed, level, greedy, steps=5_000, temperature=0.16 * 143.0):
     settings = learner_settings(1.0, temperature, 0.9, steps, (2_500, steps))
     curve = [level + 10.0 * (seed % 3)] * (steps // 100)
     return {"key": {"algorithm": name, "seed": seed, "settings": settings},
@@ -23,7 +23,7 @@ def _references(temperature):
 
 def test_a_clearly_faster_ctrace_agrees_and_an_early_end_cannot_confirm_about_5000_steps():
     grid = [_record("ctrace", s, 12_000.0, [GAIT, GAIT]) for s in range(5)]
-    grid += [_record("qlearning", s, 6_000.0, [0.5 * GAIT, 0.5 * GAIT], temperature=0.5) for s in range(5)]
+    grid += [_record("qlearning", s, 6_000.0, [0.5 * GAIT, 0.5 * GAIT], temperature=0.5 * 143.0) for s in range(5)]
     judged = rule_claims(grid, _references([0.16 * 143.0, 0.5 * 143.0]))
     assert judged["claims"]["faster"].verdict == AGREES
     assert judged["claims"]["much_less"].verdict == AGREES  # 6,000 more, far above 10 % of the gait
