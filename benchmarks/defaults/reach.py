@@ -7,8 +7,9 @@ terms:
 
 - ``NoisyCartPoleBoxes-v0``: steps the greedy policy balances from the zero start (at most the
   10,000-step criterion); a run "reaches" at 1,000 steps or more;
-- ``Hexapod-v0``: greedy forward mickeys per 100 steps over 2,000 steps, as a fraction of the
-  hand-crafted gait's in the same evaluation; "reaches" at 0.8 or more;
+- ``Hexapod-v0`` and the MuJoCo robot ``HexapodPhysics-v0``: greedy forward mickeys per 100 steps
+  over 2,000 steps, as a fraction of the hand-crafted gait's in the same evaluation; "reaches" at
+  0.8 or more;
 - ``NonMarkov-v0``: the exact expected payoff of the greedy policy (1.0 optimal, 0.0 the best a
   TD learner settles on); "reaches" at 1.0;
 - ``PuddleWorldGrid-v0``, ``MountainCarTabular-v0``: the mean greedy return over 10 episodes;
@@ -39,13 +40,15 @@ Q_TABLE_LEARNERS = ("ctrace", "ptrace", "qtrace", "qlearning", "sarsa_lambda", "
 LEARNERS: dict[str, tuple[str, ...]] = {
     "NoisyCartPoleBoxes-v0": (*Q_TABLE_LEARNERS, "ahc", "boxes", "boxes_sl"),
     "Hexapod-v0": (*Q_TABLE_LEARNERS, "ahc"),
+    "HexapodPhysics-v0": (*Q_TABLE_LEARNERS, "ahc"),
     "NonMarkov-v0": (*Q_TABLE_LEARNERS, "ahc"),
     "PuddleWorldGrid-v0": (*Q_TABLE_LEARNERS, "ahc"),
     "MountainCarTabular-v0": (*Q_TABLE_LEARNERS, "ahc"),
     "RandomWalk21-v0": ("ctrace", "ptrace", "qtrace", "qlearning", "sarsa_lambda", "q_lambda"),
 }
 #: the score at which a run counts as having learnt the task (None: no such bar)
-REACHES = {"NoisyCartPoleBoxes-v0": 1_000, "Hexapod-v0": 0.8, "NonMarkov-v0": 1.0}
+REACHES = {"NoisyCartPoleBoxes-v0": 1_000, "Hexapod-v0": 0.8, "HexapodPhysics-v0": 0.8, "NonMarkov-v0": 1.0}
+HEXAPODS = ("Hexapod-v0", "HexapodPhysics-v0")
 HEXAPOD_EVAL_STEPS = 2_000
 SCALES = {
     "quick": {"envs": ("NoisyCartPoleBoxes-v0", "Hexapod-v0"), "learners": ("ctrace", "qlearning"), "seeds": range(1)},
@@ -59,9 +62,9 @@ def greedy(model: Any):
     return lambda observation: int(np.asarray(model.predict(observation, deterministic=True)[0]).item())
 
 
-def hexapod_mickeys(policy, seed: int) -> float:
-    """Forward mickeys per 100 steps of ``policy`` over :data:`HEXAPOD_EVAL_STEPS` steps."""
-    env = gym.make("Hexapod-v0")
+def hexapod_mickeys(policy, seed: int, env_id: str = "Hexapod-v0") -> float:
+    """Forward mickeys per 100 steps of ``policy`` on the hexapod ``env_id`` over :data:`HEXAPOD_EVAL_STEPS` steps."""
+    env = gym.make(env_id)
     observation, _ = env.reset(seed=seed)
     forward = 0
     for _ in range(HEXAPOD_EVAL_STEPS):
@@ -92,11 +95,12 @@ def score(env_id: str, model: Any, seed: int) -> float:
     policy = greedy(model)
     if env_id == "NoisyCartPoleBoxes-v0":
         return float(episode_returns(env_id, policy, 10_000 + seed, 1)[1][0])
-    if env_id == "Hexapod-v0":
+    if env_id in HEXAPODS:
         from sb3_traces.envs import alternating_tripod_gait
 
         evaluation_seed = 10_000 + seed
-        return hexapod_mickeys(policy, evaluation_seed) / hexapod_mickeys(alternating_tripod_gait, evaluation_seed)
+        return (hexapod_mickeys(policy, evaluation_seed, env_id)
+                / hexapod_mickeys(alternating_tripod_gait, evaluation_seed, env_id))
     if env_id == "NonMarkov-v0":
         actions = tuple(policy(state) for state in range(4))
         return float(memoryless_payoff(deterministic(actions)))
@@ -139,7 +143,7 @@ def keys(config: dict[str, Any]) -> list[dict[str, Any]]:
 
 
 def cell_text(env_id: str, scores: list[float]) -> str:
-    fmt = {"NoisyCartPoleBoxes-v0": "{:.0f}", "Hexapod-v0": "{:.3f}", "NonMarkov-v0": "{:.2f}",
+    fmt = {"NoisyCartPoleBoxes-v0": "{:.0f}", "Hexapod-v0": "{:.3f}", "HexapodPhysics-v0": "{:.3f}", "NonMarkov-v0": "{:.2f}",
            "RandomWalk21-v0": "{:.3f}"}.get(env_id, "{:.0f}")
     text = " / ".join(fmt.format(s) for s in scores)
     bar = REACHES.get(env_id)
@@ -151,6 +155,7 @@ def cell_text(env_id: str, scores: list[float]) -> str:
 UNITS = {
     "NoisyCartPoleBoxes-v0": "steps balanced greedily (of 10,000); (n/N): runs at >= 1,000",
     "Hexapod-v0": "greedy forward mickeys / the hand-crafted gait's; (n/N): runs at >= 0.8",
+    "HexapodPhysics-v0": "as Hexapod-v0, on the MuJoCo robot",
     "NonMarkov-v0": "greedy policy's payoff per trial (optimal 1.0, TD's fixed point 0.0); (n/N): runs at 1.0",
     "PuddleWorldGrid-v0": "greedy return (10 episodes)",
     "MountainCarTabular-v0": "greedy return (10 episodes)",

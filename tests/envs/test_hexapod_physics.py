@@ -46,21 +46,28 @@ def test_trigger_neither_stands_still_after_its_first_stroke():
     assert abs(moved) < 30  # the mouse's count noise only: a walking step is ~150 mickeys
 
 
-def test_a_seeded_run_repeats_bit_for_bit():
-    def run():
-        env = gym.make("HexapodPhysicsContinuous-v0")
-        obs, _ = env.reset(seed=3)
-        rng = np.random.default_rng(0)
-        out = [obs]
-        for _ in range(25):
-            obs, reward, _, _, info = env.step(int(rng.integers(4)))
-            out += [obs, np.array([reward, info["forward_mm"], info["lateral_mm"]])]
-        return np.concatenate(out), env.unwrapped.robot.data.qpos.copy()
+def _seeded_run(seed):
+    env = gym.make("HexapodPhysicsContinuous-v0")
+    obs, _ = env.reset(seed=seed)
+    rng = np.random.default_rng(0)
+    out = [obs]
+    for _ in range(25):
+        obs, reward, _, _, info = env.step(int(rng.integers(4)))
+        out += [obs, np.array([reward, info["forward_mm"], info["lateral_mm"]])]
+    return np.concatenate(out), env.unwrapped.robot.data.qpos.copy()
 
-    (first, qpos_first), (second, qpos_second) = run(), run()
+
+def test_a_seeded_run_repeats_bit_for_bit():
+    (first, qpos_first), (second, qpos_second) = _seeded_run(3), _seeded_run(3)
     assert first.shape[0] > OBSERVATION_SIZE * 25
     np.testing.assert_array_equal(first, second)
     np.testing.assert_array_equal(qpos_first, qpos_second)
+
+
+def test_the_seed_sets_the_noise():
+    """Not vacuous: another seed draws other servo strengths and mouse noise, so another run."""
+    (first, qpos_first), (other, qpos_other) = _seeded_run(3), _seeded_run(4)
+    assert not np.array_equal(first, other) and not np.array_equal(qpos_first, qpos_other)
 
 
 def test_observation_and_reward_are_the_kinematic_models_own_functions():
