@@ -126,6 +126,15 @@ def chosen_cells(rules: dict[str, Any]) -> list[tuple[float, float, float]]:
     return list(dict.fromkeys(rules["per_learner"][name] for name in LEARNERS))
 
 
+def tuning_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
+    """Both learners in every cell of the grid on the tuning seeds, run seed by seed and the learners
+    side by side (a sweep stopped part-way leaves whole seeds of both learners, not one learner)."""
+    keys = make_grid(list(LEARNERS), [ENV_ID], config["tuning_seeds"],
+                     grid_settings(config, config["tuning_steps"], (config["tuning_steps"],)))
+    cells = {canonical_json(k["settings"]): i for i, k in enumerate(keys)}
+    return sorted(keys, key=lambda k: (k["seed"], cells[canonical_json(k["settings"])], LEARNERS.index(k["algorithm"])))
+
+
 def grid_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str, Any]]:
     """Each learner at its own chosen cell, reported seeds."""
     keys = []
@@ -177,9 +186,7 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
     markov = options.run(run_physics, markov_keys(config), out / "markov.jsonl", "history dependence of the boxes")
     markov += options.run(run_physics, markov_keys(config, DIAGNOSTIC_ENVS), out / "markov_diagnostic.jsonl",
                           "history dependence without the board's speed limit (a diagnostic)")
-    tuning = options.run(run_physics, make_grid(list(LEARNERS), [ENV_ID], config["tuning_seeds"],
-                                                grid_settings(config, config["tuning_steps"], (config["tuning_steps"],))),
-                         out / "tuning.jsonl", "physics hexapod tuning")
+    tuning = options.run(run_physics, tuning_keys(config), out / "tuning.jsonl", "physics hexapod tuning")
     rules = choose_rules(tuning)
     grid = options.run(run_physics, grid_keys(config, rules), out / "grid.jsonl", "physics hexapod reported runs")
     references = options.run(run_physics, reference_keys(config, rules), out / "references.jsonl",
