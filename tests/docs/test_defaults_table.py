@@ -51,3 +51,39 @@ def test_the_on_line_table_is_measured(records, text):
     for row in rows:
         by = shares[NAMES[row["learner"]]]
         assert row["cells"].split(" | ") == [f"{by[r]:.0%}" for r in RATIOS], row.group(0)
+
+
+DECLARATION_ROW = re.compile(r"^\| `(?P<env>[A-Za-z]+-v0)` \| (?P<gamma>[\d.]+) \| (?P<level>[\d.]+) \| (?P<source>[^|]+) \|$",
+                             re.M)
+
+
+def _declaring_ids() -> dict[str, dict]:
+    """Every discrete-observation env the package registers (bare id) whose class declares a discount
+    or an exploration level: id -> the class's metadata."""
+    import gymnasium as gym
+
+    import sb3_traces  # noqa: F401  (registers the envs)
+    from sb3_traces.hardware import serial_env  # noqa: F401  (registers HexapodSerial-v0)
+
+    declaring = {}
+    for env_id, spec in gym.registry.items():
+        if "/" in env_id or spec.kwargs.get("continuous_observation") or not isinstance(spec.entry_point, str):
+            continue
+        if not spec.entry_point.startswith("sb3_traces."):
+            continue
+        metadata = gym.envs.registration.load_env_creator(spec.entry_point).metadata
+        if {"discount", "relative_temperature"} & set(metadata):
+            declaring[env_id] = metadata
+    return declaring
+
+
+def test_every_declaring_env_has_a_row_with_its_declared_values(text):
+    rows = {m["env"]: m for m in DECLARATION_ROW.finditer(text)}
+    declaring = _declaring_ids()
+    assert "HexapodPhysics-v0" in declaring and "HexapodSerial-v0" in declaring
+    assert set(rows) == set(declaring)
+    for env_id, metadata in declaring.items():
+        assert float(rows[env_id]["gamma"]) == metadata["discount"], env_id
+        assert float(rows[env_id]["level"]) == metadata["relative_temperature"], env_id
+    assert rows["Hexapod-v0"]["source"].startswith("this env")  # where the sweeps ran
+    assert all(rows[e]["source"].startswith("`Hexapod-v0`'s, carried over") for e in declaring if e != "Hexapod-v0")
