@@ -53,7 +53,9 @@ def run_measures(record: dict[str, Any], gait: float, levels: dict[str, Any]) ->
     online_step = first_held_step(curve, COMPARABLE_SHARE * float(np.mean(matched))) if matched else None
     greedy_step = first_greedy_step(settings["checkpoints"], result["greedy"], COMPARABLE_SHARE * gait)
     return {"online_first_hour": float(first_hour.mean()), "online_whole": float(curve.mean()),
-            "greedy_last": float(result["greedy"][-1]), "comparable_step": comparable_step(online_step, greedy_step),
+            "greedy_last": float(result["greedy"][-1]),
+            "greedy_by_step": {int(c): float(v) for c, v in zip(settings["checkpoints"], result["greedy"])},
+            "comparable_step": comparable_step(online_step, greedy_step),
             "non_policy_share": result["non_policy_share"], "cell": setting_of(record)}
 
 

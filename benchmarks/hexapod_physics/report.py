@@ -15,10 +15,12 @@ import numpy as np
 from benchmarks.common.markdown import markdown_table
 from benchmarks.common.verdicts import mean_interval
 from benchmarks.hexapod.analysis import LEARNERS
+from benchmarks.hexapod.criteria import steps_summary
 from benchmarks.hexapod.figures import LEARNER_LABELS, figure_five
 from benchmarks.hexapod_physics.analysis import reference_levels, rule_claims, verdict_text
 from benchmarks.hexapod_physics.protocol import DIAGNOSTIC_ENVS, MARKOV_ENVS, REWARD_UNIT
 from benchmarks.hexapod.rollouts import GAIT_TABLE, policy_from_string
+from benchmarks.hexapod.rule import REWARD_UNIT as KINEMATIC_REWARD_UNIT
 from benchmarks.hexapod.rule import setting_label
 
 CLAIMS = {"faster": "C-Trace learns faster than QL (on-line, the first 10,000 steps or the whole run if shorter)",
@@ -35,9 +37,31 @@ def _mean_pm(values) -> str:
     return f"{interval.estimate:,.0f} ± {(interval.high - interval.low) / 2:,.0f}"
 
 
+def _relative_text(relative_temperature: float) -> str:
+    """A relative temperature as the kinematic temperature it maps: ``"30/62"``."""
+    return f"{relative_temperature * KINEMATIC_REWARD_UNIT:.4g}/{KINEMATIC_REWARD_UNIT:g}"
+
+
 def _cell_label(cell) -> str:
     multiple, temperature, gamma = cell
-    return f"{setting_label(cell)} (T = {temperature / REWARD_UNIT:.2f} r)"
+    return f"m {multiple:g}, T {temperature:.1f}, γ {gamma:g} (T = {_relative_text(temperature / REWARD_UNIT)} r)"
+
+
+def _greedy_at(runs: list[dict[str, Any]], step: int) -> str:
+    """Mean ± half-width of the greedy evaluations at checkpoint ``step`` ("-" if not a checkpoint)."""
+    values = [r["greedy_by_step"][step] for r in runs if step in r["greedy_by_step"]]
+    return _mean_pm(values) if values else "-"
+
+
+def stage_steps(stage: str, records: list[dict[str, Any]]) -> int:
+    """Env steps the stage's runs took (learning, greedy checkpoints of 1,000 steps, model data)."""
+    total = 0
+    for record in records:
+        settings = record["key"]["settings"]
+        total += settings.get("steps", 0) + 1_000 * len(settings.get("checkpoints", ()))
+        if stage == "markov" and settings.get("behaviour") != "random":
+            total += 2 * settings.get("model_steps", 0)
+    return total
 
 
 def markov_rows(markov: list[dict[str, Any]]) -> list[list[str]]:
@@ -149,24 +173,27 @@ def write_report(stages: dict[str, list[dict[str, Any]]], rules: dict[str, Any],
              "and hide the body's motion, each leg's lag under load, contacts and slip. "
              f"Continuing runs of {config['steps']:,} steps, learning factor 0.5, Boltzmann exploration; q_init, T "
              f"and gamma by the kinematic experiment's rule on tuning seeds {min(config['tuning_seeds'])}-"
-             f"{max(config['tuning_seeds'])} ({config['tuning_steps']:,}-step runs) from the grid m in "
+             f"{max(config['tuning_seeds'])} ({config['tuning_steps']:,}-step runs; the kinematic rule tunes on 5 seeds "
+             "of 20,000 steps, fewer and shorter here for cost) from the grid m in "
              f"{', '.join(f'{m:g}' for m in config['q_multiples'])} (q_init = m x {REWARD_UNIT:g} / (1 - γ), "
              f"{REWARD_UNIT:g} being the gait's reward per step), T in "
-             f"{', '.join(f'{t:g}' for t in config['relative_temperatures'])} x {REWARD_UNIT:g}, γ in "
+             f"{', '.join(_relative_text(t) for t in config['relative_temperatures'])} x {REWARD_UNIT:g} (the kinematic "
+             f"grid's temperatures over its gait's {KINEMATIC_REWARD_UNIT:g} per step), γ in "
              f"{', '.join(f'{g:g}' for g in config['gammas'])}; reported seeds {min(config['seeds'])}-"
-             f"{max(config['seeds'])}. Values: nett forward mickeys per 100 steps, mean ± 95 % Student-t half-width "
-             "over seeds. The model's constants were fixed from physical reasoning and the gait references before "
-             "any learner ran.", ""]
+             f"{max(config['seeds'])}, greedy checkpoints at {', '.join(f'{c:,}' for c in config['checkpoints'])} "
+             "(1,000 steps each, no exploration, no learning). Values: nett forward mickeys per 100 steps, mean ± 95 % "
+             "Student-t half-width over seeds. The model's constants were fixed from physical reasoning and the gait "
+             "references before any learner ran.", ""]
     lines += ["## References", ""]
     ref_rows = [[name, _mean_pm(plain[name]), len(plain[name])] for name in ("gait", "random", "best_box")
                 if plain.get(name)]
-    ref_rows += [[f"gait under Boltzmann, T {t:g}, γ {g:g}", _mean_pm(v), len(v)]
+    ref_rows += [[f"gait under Boltzmann, T {t:.1f} ({_relative_text(t / REWARD_UNIT)} r), γ {g:g}", _mean_pm(v), len(v)]
                  for (t, g), v in sorted(levels["matched"].items())]
     lines += [markdown_table(["reference", "on-line mickeys / 100 steps", "seeds"], ref_rows), ""]
     if best is not None:
         lines += [f"Best box policy: hill climbing from the gait and the two fastest learnt greedy tables "
                   f"(search score {best['score']:,.0f}); evaluated afresh above as `best_box`.", ""]
-    summary: dict[str, Any] = {"scale": scale, "gait": gait, "references": {k: float(np.mean(v)) for k, v in plain.items()}}
+    summary: dict[str, Any] = {"scale": scale, "gait": gait, "references": {row[0]: row[1] for row in ref_rows}}
     if rules.get("per_learner"):
         lines += ["## The rule's choice (tuning seeds)", ""]
         lines += [f"- {LEARNER_LABELS[name]}: {_cell_label(cell)}" for name, cell in rules["per_learner"].items()]
@@ -184,14 +211,25 @@ def write_report(stages: dict[str, list[dict[str, Any]]], rules: dict[str, Any],
             runs = judged["runs"][name]
             result_rows.append([LEARNER_LABELS[name], _cell_label(runs[0]["cell"]),
                                 _mean_pm(r["online_whole"] for r in runs), _mean_pm(r["greedy_last"] for r in runs),
+                                _mean_pm(r["online_first_hour"] for r in runs), _greedy_at(runs, 5_000),
                                 f"{np.mean([r['non_policy_share'] for r in runs]):.1%}",
-                                f"{judged['by_7500'][name]}/{len(runs)}"])
+                                f"{judged['by_7500'][name]}/{len(runs)}",
+                                steps_summary([r["comparable_step"] for r in runs])])
         lines += [markdown_table(["learner", "cell", "on-line (whole run)", "greedy at the end",
-                                  "non-policy actions", "comparable by 7,500 (or the end)"], result_rows), ""]
+                                  "on-line (first 10,000 steps)", "greedy at 5,000", "non-policy actions",
+                                  "comparable by 7,500", "comparable at all (runs, median step)"], result_rows), "",
+                  "A run is comparable from the later of the first step its on-line level holds 90 % of the gait "
+                  "under its own exploration for 1,000 steps and the first checkpoint its greedy policy walks 90 % of "
+                  "the gait (`benchmarks/hexapod/criteria.py`); a run that never gets there within its "
+                  f"{config['steps']:,} steps is censored, counted as not comparable by 7,500.", ""]
         lines += ["## The paper's claims (the one verdict rule on each 95 % interval)", ""]
         lines += [markdown_table(["claim", "verdict (interval)"],
                                  [[CLAIMS[c], verdict_text(judged["claims"][c])] for c in CLAIMS]), ""]
-        summary["claims"] = {c: str(judged["claims"][c].verdict) for c in CLAIMS}
+        summary["claims"] = {c: verdict_text(judged["claims"][c]) for c in CLAIMS}
+        summary["protocol"] = (f"continuing runs of {config['steps']:,} steps, seeds {min(config['seeds'])}-"
+                               f"{max(config['seeds'])}, each learner at its own cell of the 48-cell grid chosen on "
+                               f"tuning seeds {min(config['tuning_seeds'])}-{max(config['tuning_seeds'])} "
+                               f"({config['tuning_steps']:,}-step runs)")
         summary["results"] = {row[0]: row[1:] for row in result_rows}
         matched_lines = [(f"gait under T {t:g}, γ {g:g}", float(np.mean(v)), {"color": "grey", "linestyle": ":"})
                          for (t, g), v in sorted(levels["matched"].items())]
@@ -209,7 +247,8 @@ def write_report(stages: dict[str, list[dict[str, Any]]], rules: dict[str, Any],
             deep_rows.append([name.upper(), _mean_pm(r["online_mean"] for r in runs),
                               _mean_pm(r["greedy_eval"] for r in runs), len(runs)])
         lines += [markdown_table(["algorithm", "on-line", "deterministic policy, 1,000 steps", "seeds"], deep_rows), ""]
-        summary["deep"] = {row[0]: row[1] for row in deep_rows}
+        summary["deep"] = {row[0]: f"on-line {row[1]}, its deterministic policy {row[2]} ({row[3]} seeds)"
+                           for row in deep_rows}
     if stages["markov"]:
         lines += ["## How non-Markov are the boxes?", "",
                   "The kinematic experiment's measure (`benchmarks/hexapod/markov.py`): within a (box, action), the "
@@ -220,13 +259,19 @@ def write_report(stages: dict[str, list[dict[str, Any]]], rules: dict[str, Any],
                   markdown_table(MARKOV_HEADER, markov_rows(stages["markov"])), "",
                   markov_reading(stages["markov"], out), ""]
         summary["markov"] = markov_rows(stages["markov"])
-    cost_rows = [[stage, len(records), f"{sum(r.get('elapsed_s', 0.0) for r in records) / 60:,.1f}"]
+    cpu_path = out / "cpu_minutes.json"
+    cpu = json.loads(cpu_path.read_text()) if cpu_path.exists() else {}
+    cost_rows = [[stage, len(records), f"{stage_steps(stage, records):,}",
+                  f"{sum(r.get('elapsed_s', 0.0) for r in records) / 60:,.1f}",
+                  f"{cpu[stage]:,.1f}" if stage in cpu else "-"]
                  for stage, records in stages.items() if records]
-    lines += ["## Cost", "", "Wall-clock minutes per stage, summed over runs (each run in one worker process under "
-              "`nice -n 10`, two workers, on a two-core machine shared with other jobs, so well above CPU time; the "
-              "env itself needs about 3 ms of CPU a step).", "",
-              markdown_table(["stage", "runs", "worker-minutes"], cost_rows), ""]
-    summary["cost_minutes"] = sum(float(row[2].replace(",", "")) for row in cost_rows)
+    lines += ["## Cost", "", "Per stage: env steps (learning, the 1,000-step greedy checkpoints, the box model's "
+              "data), worker-minutes (each run's wall time in its worker process, summed: two workers under "
+              "`nice -n 10` on a two-core machine shared with other jobs, so above CPU time) and CPU-minutes (the "
+              "experiment's processes' own CPU time over the stage, `cpu_minutes.json`, where measured).", "",
+              markdown_table(["stage", "runs", "env steps", "worker-minutes", "CPU-minutes"], cost_rows), ""]
+    summary["cost"] = {row[0]: {"worker_minutes": float(row[3].replace(",", "")),
+                                "cpu_minutes": cpu.get(row[0])} for row in cost_rows}
     best_greedy = None
     if stages["grid"]:
         best_greedy = max(stages["grid"], key=lambda r: r["result"]["greedy"][-1])["result"]["greedy_policy"]
@@ -242,12 +287,20 @@ def report_section(out: Path) -> str:
         return ""
     summary = json.loads(path.read_text())
     lines = ["## Experiment 3 on the MuJoCo hexapod (`HexapodPhysics-v0`)", "",
-             f"The gait walks {summary['gait']:,.0f} mickeys per 100 steps on the rigid-body robot. "
-             "Full report: [hexapod_physics/report.md](hexapod_physics/report.md).", ""]
+             f"The hexapod's experiment on a rigid-body robot (MuJoCo) with the same boxes, reflexes and reward: "
+             f"{summary.get('protocol', 'see the report')}. Nett forward mickeys per 100 steps, mean ± 95 % half-width "
+             "over seeds. Full report: [hexapod_physics/report.md](hexapod_physics/report.md).", ""]
+    if summary.get("references"):
+        lines.append("- References: " + "; ".join(f"{name} {value}" for name, value in summary["references"].items())
+                     + ".")
     for learner, row in summary.get("results", {}).items():
-        lines.append(f"- {learner} at its rule cell ({row[0]}): on-line {row[1]}, greedy at the end {row[2]}.")
+        lines.append(f"- {learner} at its rule cell ({row[0]}): on-line {row[1]} over the run ({row[3]} over the "
+                     f"first 10,000 steps), greedy at the end {row[2]}; comparable to the gait by 7,500 steps in "
+                     f"{row[6]} runs, at all in {row[7]}.")
     for claim, verdict in summary.get("claims", {}).items():
         lines.append(f"- {CLAIMS[claim]}: **{verdict}**.")
+    if summary.get("deep"):
+        lines.append("- SB3 on the Box twin: " + "; ".join(f"{k} {v}" for k, v in summary["deep"].items()) + ".")
     if summary.get("markov"):
         lines += ["", "History dependence of the boxes (share of the return's variance within a (box, action) that "
                   "the previous (box, action) explains): "
