@@ -4,7 +4,7 @@ The same protocol, grid, rule and criteria as ``Hexapod-v0``'s paper scale (``be
 mapped to this robot's reward unit; only the tuning is smaller, for cost (this robot costs about
 2 ms of CPU a step, two orders of magnitude above the compiled kinematic simulator, so the
 kinematic tuning, 2 learners x 48 cells x 5 seeds x 20,000 steps, would take about six CPU-hours
-here; the one below takes about forty CPU-minutes):
+here; the one below took about half an hour):
 
 - **Runs**: continuing (no resets, as the paper's robot walked), learning factor 0.5, Boltzmann
   exploration, 20,000 steps per reported run, seeds 0-9; greedy checkpoints (1,000 steps each, no
@@ -18,9 +18,9 @@ here; the one below takes about forty CPU-minutes):
   100/62 of this gait's reward per step: the same exploration relative to what walking earns);
   gamma in 0.9, 0.95, 0.99.
 - **The rule** (``hexapod_rule``, unchanged): each learner its best grid cell by the mean on-line
-  forward mickeys per 100 steps on the tuning seeds 100-101, over 5,000-step runs (the kinematic
-  rule tunes on 5 seeds of 20,000 steps; 2 seeds of 5,000 here, for cost, the same for both
-  learners). Each learner then runs at its own chosen cell on the reported seeds: the comparison
+  forward mickeys per 100 steps on the tuning seed 100, over 5,000-step runs (the kinematic rule
+  tunes on 5 seeds of 20,000 steps; one seed of 5,000 here, for cost, the same for both learners:
+  a second seed was planned and dropped when the shared machine gave these runs under one core). Each learner then runs at its own chosen cell on the reported seeds: the comparison
   is rule against rule, as the kinematic report's "rule, continuing" rows.
 - **References** (seeds 0-2, 20,000 steps each): the deterministic gait, the gait under each chosen
   cell's exploration over its own values (``gait_values``, from 5,000-step model data), random
@@ -72,7 +72,7 @@ SCALES: dict[str, dict[str, Any]] = {
               "deep": ("dqn", "ppo"), "deep_seeds": range(1), "deep_steps": 600,
               "markov_steps": 2_000, "markov_relative_temperature": 0.16,
               "hill_climb": {"seeds": (0,), "steps": 200, "passes": 1, "boxes": 2}},
-    "paper": {"steps": 20_000, "tuning_steps": 5_000, "seeds": range(10), "tuning_seeds": range(100, 102),
+    "paper": {"steps": 20_000, "tuning_steps": 5_000, "seeds": range(10), "tuning_seeds": range(100, 101),
               "q_multiples": KINEMATIC_SCALES["paper"]["q_multiples"], "relative_temperatures": RELATIVE_TEMPERATURES,
               "gammas": KINEMATIC_SCALES["paper"]["gammas"], "checkpoints": KINEMATIC_SCALES["paper"]["checkpoints"],
               "reference_seeds": range(3), "reference_steps": 20_000, "model_steps": 5_000,

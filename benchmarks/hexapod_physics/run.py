@@ -1,11 +1,12 @@
 """Experiment 3 on the MuJoCo hexapod: every run of the protocol (``protocol``), resumable.
 
 Stages, each appending to its JSONL file as runs finish (``sb3_traces.sweep``), in the order they
-run: ``markov.jsonl`` (the history dependence of three robots' boxes), ``tuning.jsonl`` (the grid on the tuning seeds), the rule, ``grid.jsonl`` (both learners at
-each learner's chosen cell on the reported seeds), ``references.jsonl`` (the gait, the gait under
-each chosen cell's exploration, random actions, then the best box policy), ``deep_baselines.jsonl`` (SB3's PPO and DQN), and
-``best_box.json``, and ``markov_diagnostic.jsonl`` (the same measure on a labelled diagnostic
-variant: no speed limit on the board); then ``report.md`` and the figures::
+run: ``markov.jsonl`` (the history dependence of three robots' boxes) and ``markov_diagnostic.jsonl``
+(the same measure on a labelled diagnostic variant: no speed limit on the board), ``tuning.jsonl``
+(the grid on the tuning seeds), the rule, ``grid.jsonl`` (each learner at its chosen cell on the
+reported seeds), ``references.jsonl`` (the gait, the gait under each chosen cell's exploration,
+random actions; then ``best_box.json`` and the best box policy), ``deep_baselines.jsonl`` (SB3's PPO
+and DQN); then ``report.md`` and the figures::
 
     python -m benchmarks.hexapod_physics --scale quick     # a check of the pipeline, minutes
     nice -n 10 python -m benchmarks.hexapod_physics --scale paper --workers 2
@@ -191,7 +192,6 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
     grid = options.run(run_physics, grid_keys(config, rules), out / "grid.jsonl", "physics hexapod reported runs")
     references = options.run(run_physics, reference_keys(config, rules), out / "references.jsonl",
                              "physics hexapod references")
-    deep = options.run(run_physics, deep_keys(config), out / "deep_baselines.jsonl", "physics hexapod SB3 baselines")
     best = None
     if grid or options.report_only:
         best_path = out / "best_box.json"
@@ -205,6 +205,7 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
                                                          [{"steps": config["reference_steps"], "protocol": "continuing",
                                                            "env": PHYSICS, "policy": best["policy"]}]),
                                   out / "references.jsonl", "physics hexapod best box policy")
+    deep = options.run(run_physics, deep_keys(config), out / "deep_baselines.jsonl", "physics hexapod SB3 baselines")
     write_report({"tuning": tuning, "grid": grid, "references": references, "markov": markov, "deep": deep},
                  rules, best, config, scale, out)
     return tuning + grid + references + markov + deep
