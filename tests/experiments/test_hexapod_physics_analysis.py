@@ -38,3 +38,19 @@ def test_a_slower_ctrace_disagrees():
     grid += [_record("qlearning", s, 12_000.0, [GAIT] * 2) for s in range(5)]
     judged = rule_claims(grid, _references([0.16 * 143.0]))
     assert judged["claims"]["faster"].verdict == DISAGREES
+
+
+def test_the_paper_scale_is_the_kinematic_protocol_in_this_robot_s_reward_unit():
+    from benchmarks.hexapod.protocol import SCALES as KINEMATIC
+    from benchmarks.hexapod_physics.protocol import REWARD_UNIT, SCALES, grid_settings
+
+    kinematic, physics = KINEMATIC["paper"], SCALES["paper"]
+    assert physics["steps"] == kinematic["steps"] == 20_000 and list(physics["seeds"]) == list(range(10))
+    assert physics["checkpoints"] == kinematic["checkpoints"]
+    assert physics["q_multiples"] == kinematic["q_multiples"] and physics["gammas"] == kinematic["gammas"]
+    cells = grid_settings(physics, physics["tuning_steps"], (physics["tuning_steps"],))
+    assert len(cells) == 48
+    temperatures = sorted({cell["hyper"]["temperature"] for cell in cells})
+    assert temperatures == [t / 62.0 * REWARD_UNIT for t in kinematic["temperatures"]]  # 3/62 ... 100/62 of the unit
+    assert {cell["hyper"]["q_init"] for cell in cells if cell["q_init_multiple"] == 1.0 and cell["hyper"]["gamma"] == 0.9} \
+        == {REWARD_UNIT / (1 - 0.9)}
