@@ -3,10 +3,11 @@
 Stages, each appending to its JSONL file as runs finish (``sb3_traces.sweep``), in the order they
 run: ``markov.jsonl`` (the history dependence of three robots' boxes) and ``markov_diagnostic.jsonl``
 (the same measure on a labelled diagnostic variant: no speed limit on the board), ``tuning.jsonl``
-(the grid on the tuning seeds), the rule, ``grid.jsonl`` (each learner at its chosen cell on the
-reported seeds), ``references.jsonl`` (the gait, the gait under each chosen cell's exploration,
-random actions; then ``best_box.json`` and the best box policy), ``deep_baselines.jsonl`` (SB3's PPO
-and DQN); then ``report.md`` and the figures::
+(the grid on the tuning seeds), the rule, ``references.jsonl`` (the gait, the gait under each
+chosen cell's exploration, random actions), ``grid.jsonl`` (each learner at its chosen cell on the
+reported seeds), ``best_box.json`` and the best box policy's runs (in ``references.jsonl``),
+``deep_baselines.jsonl`` (SB3's PPO and DQN); then ``report.md`` and the figures. The learners'
+stages run seed by seed, both learners side by side, so a sweep stopped part-way has whole seeds::
 
     python -m benchmarks.hexapod_physics --scale quick     # a check of the pipeline, minutes
     nice -n 10 python -m benchmarks.hexapod_physics --scale paper --workers 2
@@ -127,23 +128,27 @@ def chosen_cells(rules: dict[str, Any]) -> list[tuple[float, float, float]]:
     return list(dict.fromkeys(rules["per_learner"][name] for name in LEARNERS))
 
 
-def tuning_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
-    """Both learners in every cell of the grid on the tuning seeds, run seed by seed and the learners
-    side by side (a sweep stopped part-way leaves whole seeds of both learners, not one learner)."""
-    keys = make_grid(list(LEARNERS), [ENV_ID], config["tuning_seeds"],
-                     grid_settings(config, config["tuning_steps"], (config["tuning_steps"],)))
+def seed_major(keys: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """``keys`` run seed by seed, the learners side by side in each cell (a sweep stopped part-way
+    leaves whole seeds of both learners, not all of one learner and none of the other)."""
     cells = {canonical_json(k["settings"]): i for i, k in enumerate(keys)}
     return sorted(keys, key=lambda k: (k["seed"], cells[canonical_json(k["settings"])], LEARNERS.index(k["algorithm"])))
 
 
+def tuning_keys(config: dict[str, Any]) -> list[dict[str, Any]]:
+    """Both learners in every cell of the grid on the tuning seeds, seed by seed."""
+    return seed_major(make_grid(list(LEARNERS), [ENV_ID], config["tuning_seeds"],
+                                grid_settings(config, config["tuning_steps"], (config["tuning_steps"],))))
+
+
 def grid_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str, Any]]:
-    """Each learner at its own chosen cell, reported seeds."""
+    """Each learner at its own chosen cell, reported seeds, seed by seed."""
     keys = []
     for name in LEARNERS:
         multiple, temperature, gamma = rules["per_learner"][name]
         keys += make_grid([name], [ENV_ID], config["seeds"], [learner_settings(
             multiple, temperature, gamma, config["steps"], config["checkpoints"])])
-    return keys
+    return sorted(keys, key=lambda k: (k["seed"], LEARNERS.index(k["algorithm"])))
 
 
 def reference_keys(config: dict[str, Any], rules: dict[str, Any]) -> list[dict[str, Any]]:
@@ -189,9 +194,9 @@ def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
                           "history dependence without the board's speed limit (a diagnostic)")
     tuning = options.run(run_physics, tuning_keys(config), out / "tuning.jsonl", "physics hexapod tuning")
     rules = choose_rules(tuning)
-    grid = options.run(run_physics, grid_keys(config, rules), out / "grid.jsonl", "physics hexapod reported runs")
     references = options.run(run_physics, reference_keys(config, rules), out / "references.jsonl",
                              "physics hexapod references")
+    grid = options.run(run_physics, grid_keys(config, rules), out / "grid.jsonl", "physics hexapod reported runs")
     best = None
     if grid or options.report_only:
         best_path = out / "best_box.json"
