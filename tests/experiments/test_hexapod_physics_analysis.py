@@ -54,3 +54,19 @@ def test_the_paper_scale_is_the_kinematic_protocol_in_this_robot_s_reward_unit()
     assert temperatures == [t / 62.0 * REWARD_UNIT for t in kinematic["temperatures"]]  # 3/62 ... 100/62 of the unit
     assert {cell["hyper"]["q_init"] for cell in cells if cell["q_init_multiple"] == 1.0 and cell["hyper"]["gamma"] == 0.9} \
         == {REWARD_UNIT / (1 - 0.9)}
+
+
+def test_the_learner_stages_run_seed_by_seed_with_both_learners_side_by_side():
+    from benchmarks.hexapod_physics.protocol import SCALES
+    from benchmarks.hexapod_physics.run import grid_keys, tuning_keys
+
+    config = {**SCALES["paper"], "tuning_seeds": range(100, 102)}
+    tuning = tuning_keys(config)
+    assert len(tuning) == 2 * 48 * 2 and [k["seed"] for k in tuning] == sorted(k["seed"] for k in tuning)
+    assert [k["algorithm"] for k in tuning[:4]] == ["ctrace", "qlearning"] * 2
+    assert tuning[0]["settings"] == tuning[1]["settings"] != tuning[2]["settings"]
+    rules = {"per_learner": {"ctrace": (0.0, 23.0, 0.9), "qlearning": (1.0, 6.9, 0.95)}}
+    grid = grid_keys(config, rules)
+    assert [(k["algorithm"], k["seed"]) for k in grid[:4]] == [("ctrace", 0), ("qlearning", 0), ("ctrace", 1),
+                                                                ("qlearning", 1)]
+    assert grid[1]["settings"]["hyper"]["temperature"] == 6.9  # each learner's own chosen T, not round-tripped
