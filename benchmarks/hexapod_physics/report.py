@@ -53,6 +53,22 @@ def _greedy_at(runs: list[dict[str, Any]], step: int) -> str:
     return _mean_pm(values) if values else "-"
 
 
+def _tuning_text(config: dict[str, Any]) -> str:
+    """``"tuning seed 100"`` or ``"tuning seeds 100-104"``."""
+    seeds = list(config["tuning_seeds"])
+    return f"tuning seed {seeds[0]}" if len(seeds) == 1 else f"tuning seeds {seeds[0]}-{seeds[-1]}"
+
+
+def seeds_text(records: list[dict[str, Any]], planned) -> str:
+    """``"0-9"``, or ``"0-5 (of the planned 0-9; the rest not run yet)"`` for a stage stopped part-way."""
+    done, planned = sorted({int(r["key"]["seed"]) for r in records}), list(planned)
+    text = f"{min(planned)}-{max(planned)}"
+    if done == planned or not records:
+        return text
+    shown = f"{done[0]}-{done[-1]}" if done == list(range(done[0], done[-1] + 1)) else ", ".join(map(str, done))
+    return f"{shown} (of the planned {text}; the rest not run yet)"
+
+
 def stage_steps(stage: str, records: list[dict[str, Any]]) -> int:
     """Env steps the stage's runs took (learning, greedy checkpoints of 1,000 steps, model data)."""
     total = 0
@@ -172,15 +188,14 @@ def write_report(stages: dict[str, list[dict[str, Any]]], rules: dict[str, Any],
              "actions and reward on a rigid-body robot (MuJoCo), whose boxes encode what the controller commanded "
              "and hide the body's motion, each leg's lag under load, contacts and slip. "
              f"Continuing runs of {config['steps']:,} steps, learning factor 0.5, Boltzmann exploration; q_init, T "
-             f"and gamma by the kinematic experiment's rule on tuning seeds {min(config['tuning_seeds'])}-"
-             f"{max(config['tuning_seeds'])} ({config['tuning_steps']:,}-step runs; the kinematic rule tunes on 5 seeds "
+             f"and gamma by the kinematic experiment's rule on {_tuning_text(config)} ({config['tuning_steps']:,}-step runs; the kinematic rule tunes on 5 seeds "
              "of 20,000 steps, fewer and shorter here for cost) from the grid m in "
              f"{', '.join(f'{m:g}' for m in config['q_multiples'])} (q_init = m x {REWARD_UNIT:g} / (1 - γ), "
              f"{REWARD_UNIT:g} being the gait's reward per step), T in "
              f"{', '.join(_relative_text(t) for t in config['relative_temperatures'])} x {REWARD_UNIT:g} (the kinematic "
              f"grid's temperatures over its gait's {KINEMATIC_REWARD_UNIT:g} per step), γ in "
-             f"{', '.join(f'{g:g}' for g in config['gammas'])}; reported seeds {min(config['seeds'])}-"
-             f"{max(config['seeds'])}, greedy checkpoints at {', '.join(f'{c:,}' for c in config['checkpoints'])} "
+             f"{', '.join(f'{g:g}' for g in config['gammas'])}; reported seeds "
+             f"{seeds_text(stages['grid'], config['seeds'])}, greedy checkpoints at {', '.join(f'{c:,}' for c in config['checkpoints'])} "
              "(1,000 steps each, no exploration, no learning). Values: nett forward mickeys per 100 steps, mean ± 95 % "
              "Student-t half-width over seeds. The model's constants were fixed from physical reasoning and the gait "
              "references before any learner ran.", ""]
@@ -190,12 +205,15 @@ def write_report(stages: dict[str, list[dict[str, Any]]], rules: dict[str, Any],
     ref_rows += [[f"gait under Boltzmann, T {t:.1f} ({_relative_text(t / REWARD_UNIT)} r), γ {g:g}", _mean_pm(v), len(v)]
                  for (t, g), v in sorted(levels["matched"].items())]
     lines += [markdown_table(["reference", "on-line mickeys / 100 steps", "seeds"], ref_rows), ""]
-    if best is not None:
+    if best is None:
+        lines += ["Best box policy: not searched yet (the hill climb starts from the reported runs' best greedy "
+                  "tables and runs after them).", ""]
+    else:
         lines += [f"Best box policy: hill climbing from the gait and the two fastest learnt greedy tables "
                   f"(search score {best['score']:,.0f}); evaluated afresh above as `best_box`.", ""]
     summary: dict[str, Any] = {"scale": scale, "gait": gait, "references": {row[0]: row[1] for row in ref_rows}}
     if rules.get("per_learner"):
-        lines += ["## The rule's choice (tuning seeds)", ""]
+        lines += [f"## The rule's choice ({_tuning_text(config)})", ""]
         lines += [f"- {LEARNER_LABELS[name]}: {_cell_label(cell)}" for name, cell in rules["per_learner"].items()]
         lines += [f"- shared: {_cell_label(rules['shared'])} (worst share of a learner's best: "
                   f"{rules['shared_worst']:.2f})", ""]
@@ -226,9 +244,9 @@ def write_report(stages: dict[str, list[dict[str, Any]]], rules: dict[str, Any],
         lines += [markdown_table(["claim", "verdict (interval)"],
                                  [[CLAIMS[c], verdict_text(judged["claims"][c])] for c in CLAIMS]), ""]
         summary["claims"] = {c: verdict_text(judged["claims"][c]) for c in CLAIMS}
-        summary["protocol"] = (f"continuing runs of {config['steps']:,} steps, seeds {min(config['seeds'])}-"
-                               f"{max(config['seeds'])}, each learner at its own cell of the 48-cell grid chosen on "
-                               f"tuning seeds {min(config['tuning_seeds'])}-{max(config['tuning_seeds'])} "
+        summary["protocol"] = (f"continuing runs of {config['steps']:,} steps, seeds "
+                               f"{seeds_text(stages['grid'], config['seeds'])}, each learner at its own cell of the 48-cell grid chosen on "
+                               f"{_tuning_text(config)} "
                                f"({config['tuning_steps']:,}-step runs)")
         summary["results"] = {row[0]: row[1:] for row in result_rows}
         matched_lines = [(f"gait under T {t:g}, γ {g:g}", float(np.mean(v)), {"color": "grey", "linestyle": ":"})
@@ -249,6 +267,10 @@ def write_report(stages: dict[str, list[dict[str, Any]]], rules: dict[str, Any],
         lines += [markdown_table(["algorithm", "on-line", "deterministic policy, 1,000 steps", "seeds"], deep_rows), ""]
         summary["deep"] = {row[0]: f"on-line {row[1]}, its deterministic policy {row[2]} ({row[3]} seeds)"
                            for row in deep_rows}
+    else:
+        lines += ["## SB3 baselines on `HexapodPhysicsContinuous-v0`", "",
+                  f"Not run yet (seeds {min(config['deep_seeds'])}-{max(config['deep_seeds'])} of "
+                  f"{', '.join(n.upper() for n in config['deep'])}, {config['deep_steps']:,} steps each, run last).", ""]
     if stages["markov"]:
         lines += ["## How non-Markov are the boxes?", "",
                   "The kinematic experiment's measure (`benchmarks/hexapod/markov.py`): within a (box, action), the "

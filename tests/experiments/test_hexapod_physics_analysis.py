@@ -70,3 +70,11 @@ def test_the_learner_stages_run_seed_by_seed_with_both_learners_side_by_side():
     assert [(k["algorithm"], k["seed"]) for k in grid[:4]] == [("ctrace", 0), ("qlearning", 0), ("ctrace", 1),
                                                                 ("qlearning", 1)]
     assert grid[1]["settings"]["hyper"]["temperature"] == 6.9  # each learner's own chosen T, not round-tripped
+
+
+def test_a_stage_stopped_part_way_says_which_seeds_it_has():
+    from benchmarks.hexapod_physics.report import seeds_text
+
+    records = [{"key": {"seed": s}} for s in (0, 0, 1, 2)]
+    assert seeds_text(records, range(10)) == "0-2 (of the planned 0-9; the rest not run yet)"
+    assert seeds_text([{"key": {"seed": s}} for s in range(10)], range(10)) == "0-9"
