@@ -83,6 +83,7 @@ def rule_claims(grid: list[dict[str, Any]], levels: dict[str, Any]) -> dict[str,
     return {"runs": runs, "claims": claims, "by_7500": {name: int(sum(v)) for name, v in by_end.items()}}
 
 
-def verdict_text(verdict: Verdict) -> str:
+def verdict_text(verdict: Verdict, digits: int = 0) -> str:
+    """``"disagrees (-507 [-6,359 to 5,344])"``: the verdict and its interval (``digits`` decimals)."""
     interval = verdict.interval
-    return f"{verdict} ({interval.text(0)})" if interval is not None and not interval.undecided else str(verdict)
+    return f"{verdict} ({interval.text(digits)})" if interval is not None and not interval.undecided else str(verdict)

@@ -28,6 +28,8 @@ CLAIMS = {"faster": "C-Trace learns faster than QL (on-line, the first 10,000 st
                         "run's end if sooner)",
           "much_less": "QL much less successful (on-line, whole run; much = 10 % of the gait)"}
 GIF_STEPS = 36
+#: decimals of each claim's interval (mickeys: none; the share of runs: two)
+CLAIM_DIGITS = {"about_5000": 2}
 
 
 def _mean_pm(values) -> str:
@@ -230,20 +232,22 @@ def write_report(stages: dict[str, list[dict[str, Any]]], rules: dict[str, Any],
             result_rows.append([LEARNER_LABELS[name], _cell_label(runs[0]["cell"]),
                                 _mean_pm(r["online_whole"] for r in runs), _mean_pm(r["greedy_last"] for r in runs),
                                 _mean_pm(r["online_first_hour"] for r in runs), _greedy_at(runs, 5_000),
-                                f"{np.mean([r['non_policy_share'] for r in runs]):.1%}",
                                 f"{judged['by_7500'][name]}/{len(runs)}",
                                 steps_summary([r["comparable_step"] for r in runs])])
         lines += [markdown_table(["learner", "cell", "on-line (whole run)", "greedy at the end",
-                                  "on-line (first 10,000 steps)", "greedy at 5,000", "non-policy actions",
+                                  "on-line (first 10,000 steps)", "greedy at 5,000",
                                   "comparable by 7,500", "comparable at all (runs, median step)"], result_rows), "",
                   "A run is comparable from the later of the first step its on-line level holds 90 % of the gait "
                   "under its own exploration for 1,000 steps and the first checkpoint its greedy policy walks 90 % of "
                   "the gait (`benchmarks/hexapod/criteria.py`); a run that never gets there within its "
-                  f"{config['steps']:,} steps is censored, counted as not comparable by 7,500.", ""]
+                  f"{config['steps']:,} steps is censored, counted as not comparable by 7,500. (No share of non-policy "
+                  "actions here: the runs' counters are reset by the learner's log dump every 1,000 steps, so the "
+                  "records hold none.)", ""]
         lines += ["## The paper's claims (the one verdict rule on each 95 % interval)", ""]
         lines += [markdown_table(["claim", "verdict (interval)"],
-                                 [[CLAIMS[c], verdict_text(judged["claims"][c])] for c in CLAIMS]), ""]
-        summary["claims"] = {c: verdict_text(judged["claims"][c]) for c in CLAIMS}
+                                 [[CLAIMS[c], verdict_text(judged["claims"][c], CLAIM_DIGITS.get(c, 0))]
+                                  for c in CLAIMS]), ""]
+        summary["claims"] = {c: verdict_text(judged["claims"][c], CLAIM_DIGITS.get(c, 0)) for c in CLAIMS}
         summary["protocol"] = (f"continuing runs of {config['steps']:,} steps, seeds "
                                f"{seeds_text(stages['grid'], config['seeds'])}, each learner at its own cell of the 48-cell grid chosen on "
                                f"{_tuning_text(config)} "
@@ -318,7 +322,7 @@ def report_section(out: Path) -> str:
     for learner, row in summary.get("results", {}).items():
         lines.append(f"- {learner} at its rule cell ({row[0]}): on-line {row[1]} over the run ({row[3]} over the "
                      f"first 10,000 steps), greedy at the end {row[2]}; comparable to the gait by 7,500 steps in "
-                     f"{row[6]} runs, at all in {row[7]}.")
+                     f"{row[5]} runs, at all in {row[6]}.")
     for claim, verdict in summary.get("claims", {}).items():
         lines.append(f"- {CLAIMS[claim]}: **{verdict}**.")
     if summary.get("deep"):
