@@ -45,6 +45,12 @@ def measure(steps: int) -> dict[str, float]:
     return rates
 
 
+def rate_sentence(rates: dict[str, float]) -> str:
+    """The physics robot's rate as a ratio to ``Hexapod-v0``'s, and a 20,000-step run's CPU cost."""
+    return (f"`HexapodPhysics-v0` runs at {rates['ratio']:.4f} of `Hexapod-v0`'s rate (1 / {1 / rates['ratio']:,.0f}); "
+            f"a 20,000-step run takes {rates['seconds_per_20000']:.0f} s of CPU on one core.")
+
+
 def write(rates: dict[str, float], steps: int, out: Path) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     path = out / "throughput.md"
@@ -56,8 +62,7 @@ def write(rates: dict[str, float], steps: int, out: Path) -> Path:
         "| env | steps / s |\n|---|---|\n"
         f"| `Hexapod-v0` | {rates['Hexapod-v0']:,.0f} |\n"
         f"| `HexapodPhysics-v0` | {rates['HexapodPhysics-v0']:,.0f} |\n\n"
-        f"`HexapodPhysics-v0` runs at {rates['ratio']:.4f} of `Hexapod-v0`'s rate (1 / {1 / rates['ratio']:,.0f}); "
-        f"a 20,000-step run takes {rates['seconds_per_20000']:.0f} s of CPU on one core.\n")
+        f"{rate_sentence(rates)}\n")
     return path
 
 

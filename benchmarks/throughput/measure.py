@@ -43,6 +43,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 import sb3_traces  # noqa: F401  (registers the envs)
 from benchmarks.hexapod_physics.throughput import measure as physics_rates
+from benchmarks.hexapod_physics.throughput import rate_sentence
 from benchmarks.throughput.reference_loop import check_same_work, hand_written_q_learning
 from sb3_traces.common.action_selection import BOLTZMANN
 from sb3_traces.common.docstrings import first_sentence
@@ -284,15 +285,11 @@ def _pairs(values) -> str:
 
 
 def physics_sentence(r: dict[str, Any]) -> str:
-    """The physics robot's env rate as a ratio to ``Hexapod-v0``'s, measured in this process."""
-    if "physics" not in r:  # a report written before the physics robot was measured here
-        return "Not measured in this run."
+    """The physics robot's env rate beside ``Hexapod-v0``'s, measured in this process."""
     rates = r["physics"]
     return (f"Random actions, continuing, {r['physics_steps']:,} timed steps each "
             f"(`benchmarks.hexapod_physics.throughput`): `HexapodPhysics-v0` {rates['HexapodPhysics-v0']:,.0f} steps/s, "
-            f"`Hexapod-v0` {rates['Hexapod-v0']:,.0f} steps/s, a ratio of {rates['ratio']:.4f} "
-            f"(1 / {1 / rates['ratio']:,.0f}); a 20,000-step run of the physics robot costs "
-            f"{rates['seconds_per_20000']:.0f} s of one core.")
+            f"`Hexapod-v0` {rates['Hexapod-v0']:,.0f} steps/s. {rate_sentence(rates)}")
 
 
 def write_report(r: dict[str, Any], path: pathlib.Path) -> str:
