@@ -196,20 +196,25 @@ def settings_of(name: str) -> str:
     return name[name.index("(") + 1:].split(",")[0].rstrip(")")
 
 
+def dqn_baselines(groups: dict[tuple, list[dict[str, Any]]], where: tuple | None, settings: str) -> list[str]:
+    """The DQN learners (1-step and n-step) that ran with ``settings`` in cell ``where``."""
+    return [name for w, name in groups if w == where and name.startswith("DQN") and settings_of(name) == settings]
+
+
 def differences(groups: dict[tuple, list[dict[str, Any]]], digits: int) -> list[list[Any]]:
-    """Rows ``trace learner - DQN`` with the same settings, in the same cell: greedy and on-line."""
+    """Rows ``trace learner - DQN`` (and ``- DQN n=k`` where it ran) with the same settings, in the
+    same cell: greedy and on-line."""
     rows = []
     for (where, name), group in groups.items():
         if name.startswith("DQN"):
             continue
-        baseline = groups.get((where, f"DQN ({settings_of(name)})"))
-        if not baseline:
-            continue
-        row = [] if where is None else [where[0] if where[1] else "(none)", f"{100 * where[1]:g} %"]
-        row.append(f"{name} − DQN ({settings_of(name)})")
-        for measure in ("greedy_mean", "online_mean"):
-            row.append(comparison_text([r[measure] for r in results_of(group)], [r[measure] for r in results_of(baseline)], digits))
-        rows.append(row)
+        for baseline in dqn_baselines(groups, where, settings_of(name)):
+            row = [] if where is None else [where[0] if where[1] else "(none)", f"{100 * where[1]:g} %"]
+            row.append(f"{name} − {baseline}")
+            theirs = results_of(groups[(where, baseline)])
+            for measure in ("greedy_mean", "online_mean"):
+                row.append(comparison_text([r[measure] for r in results_of(group)], [r[measure] for r in theirs], digits))
+            rows.append(row)
     return rows
 
 
