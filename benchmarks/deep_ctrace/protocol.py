@@ -46,10 +46,14 @@ def dqn_n(n: int) -> Learner:
 
 #: SB3's n-step DQN at the two usual lengths
 N_STEPS = (3, 10)
-#: per domain, the n matched to CTraceDQN's mean sampled segment at the end of its earlier runs
-#: there, fixed before the n-step runs (CartPole-v1: 38.8 over the first protocol's seeds 0-9 at
-#: the same settings; a test recomputes it from the committed records)
-MATCHED_N: dict[str, int] = {CARTPOLE: 39}
+#: per domain, the n matched to CTraceDQN's mean sampled segment at the end of its runs there at
+#: the same settings, fixed before the matched n-step runs (a test recomputes it from the records)
+MATCHED_N: dict[str, int] = {CARTPOLE: 39, MOUNTAINCAR: 17}
+#: per domain, where its matched n was measured
+MATCHED_N_SOURCE: dict[str, str] = {
+    CARTPOLE: "38.8 over the first protocol's CTraceDQN runs at the same settings, seeds 0-9",
+    MOUNTAINCAR: "17.15 over this suite's own CTraceDQN runs, seeds 0-4, made before any n = 17 run",
+}
 
 
 def suite_learners(domain: str) -> list[Learner]:
@@ -65,15 +69,17 @@ CTRACE_ZOO_JUDGED = ("ctrace_dqn", "zoo", {"cut_rule": "training"})
 PTRACE_SB3, PTRACE_ZOO = ("ptrace_dqn", "sb3", {}), ("ptrace_dqn", "zoo", {})
 MAIN = (DQN_SB3, CTRACE_SB3, DQN_ZOO, CTRACE_ZOO)
 
-#: seeds of the paper scale's suite: CartPole-v1 with every learner of the comparison, as many
-#: seeds as the CPU budget of a shared 2-core machine completed for all of them (the report gives
-#: the cost; 10 were planned: raise it and rerun the scale, the sweep resumes)
-PAPER_SEEDS = 7
-#: the paper scale's suite: CartPole-v1, every learner (DQN, n-step DQN at 3, 10 and C-Trace's own
-#: mean segment length, CTraceDQN, PTraceDQN), seed by seed; the other suite domains are the full
-#: scale's
+#: seeds of the paper scale's CartPole-v1, every learner of the comparison
+PAPER_SEEDS = 10
+#: seeds of the paper scale's MountainCar-v0 (the cheapest of the other three suite domains: its
+#: tuned entry makes about 60,000 gradient steps a run, Acrobot-v1's and LunarLander-v3's 100,000)
+PAPER_SEEDS_OTHER = 5
+#: the paper scale's suite: CartPole-v1 and MountainCar-v0, every learner (DQN, n-step DQN at 3, 10
+#: and CTraceDQN's own mean segment length, CTraceDQN, PTraceDQN), seed by seed; Acrobot-v1 and
+#: LunarLander-v3 are the full scale's
 PAPER_SUITE: list[tuple[str, list[Learner], range]] = [
     (CARTPOLE, suite_learners(CARTPOLE), range(PAPER_SEEDS)),
+    (MOUNTAINCAR, suite_learners(MOUNTAINCAR), range(PAPER_SEEDS_OTHER)),
 ]
 
 #: the runs of the first protocol, kept as recorded (on an earlier library stack): CartPole-v1 at
@@ -86,6 +92,14 @@ OWN_DOMAINS: list[tuple[str, list[Learner], range]] = [
     (NOISY_CARTPOLE, MAIN, range(4)),
     (HEXAPOD, MAIN[:3], range(10)),
     (HEXAPOD, MAIN[3:], range(5)),
+]
+
+#: SB3's n-step DQN on the non-Markov problem, at both settings, on today's library stack: a trial
+#: is two steps, so every n >= 2 regresses on the whole trial's return (the actual return, taken
+#: through exploratory actions too) and n = 3 stands for all of them, CTraceDQN's mean segment
+#: there (1.5) included
+NONMARKOV_N_STEP: list[tuple[str, list[Learner], range]] = [
+    (NONMARKOV, [("dqn", "zoo", {"n_steps": 3}), ("dqn", "sb3", {"n_steps": 3})], range(10)),
 ]
 
 #: the first protocol's one run never made (its sweep stopped at its CPU budget): left out rather
@@ -121,13 +135,13 @@ SCALES: dict[str, dict[str, Any]] = {
     },
     "paper": {
         "steps": {NOISY_CARTPOLE: 50_000, NONMARKOV: 2 * 10_000, HEXAPOD: 20_000, CARTPOLE: None},
-        "grid": [*PAPER_SUITE, *OWN_DOMAINS],
+        "grid": [*PAPER_SUITE, *OWN_DOMAINS, *NONMARKOV_N_STEP],
         "noise_levels": NOISE_LEVELS,
     },
     "full": {  # the larger grid: every learner on every suite domain, 10 seeds
         "steps": {NOISY_CARTPOLE: 50_000, NONMARKOV: 2 * 10_000, HEXAPOD: 20_000,
                   **{domain: None for domain in SUITE}},
-        "grid": [*((domain, suite_learners(domain), range(10)) for domain in SUITE), *OWN_DOMAINS],
+        "grid": [*((domain, suite_learners(domain), range(10)) for domain in SUITE), *OWN_DOMAINS, *NONMARKOV_N_STEP],
         "noise_levels": NOISE_LEVELS,
     },
 }

@@ -25,6 +25,8 @@ from benchmarks.deep_ctrace.figures import write_curves, write_noise_figure
 from benchmarks.deep_ctrace.protocol import (
     CARTPOLE,
     HEXAPOD,
+    MATCHED_N,
+    MATCHED_N_SOURCE,
     NOISY_CARTPOLE,
     NONMARKOV,
     RL_ZOO_PUBLISHED,
@@ -137,6 +139,15 @@ def suite_sections(records: list[dict[str, Any]], out: Path) -> list[str]:
     return lines
 
 
+def stack_text(groups: dict[tuple, list[dict[str, Any]]]) -> str:
+    """Which learners' runs were recorded on today's library stack, where the others' were not."""
+    today = [name for (_, name), group in groups.items() if all("determinism" in r["result"] for r in group)]
+    if not today or len(today) == len({name for _, name in groups}):
+        return ""
+    return (f" The runs of {', '.join(today)} were made on today's library stack (their versions are in each "
+            "result), the others on the first protocol's earlier one.")
+
+
 def own_sections(records: list[dict[str, Any]], out: Path) -> list[str]:
     lines = []
     for domain, (title, digits, figure, ylabel) in OWN_SECTIONS.items():
@@ -146,7 +157,8 @@ def own_sections(records: list[dict[str, Any]], out: Path) -> list[str]:
         steps = next(g[0]["key"]["settings"]["steps"] for g in groups.values())
         seeds = seeds_text([r for g in groups.values() for r in g])
         lines += [f"### {title}", "", f"{steps:,} training steps per run; seeds {seeds} (the seeds column gives "
-                  "each row's count).", "", measure_table(groups, domain, digits), "", difference_table(groups, domain, digits), ""]
+                  "each row's count)." + stack_text(groups), "", measure_table(groups, domain, digits), "",
+                  difference_table(groups, domain, digits), ""]
         if domain == NOISY_CARTPOLE:
             lines += ["Over every noisy cell at once (4 and 8 %, both models), paired by cell and seed. 'Lost to "
                       "noise': the noiseless run's greedy return minus the noisy cell's, same seed; the pairs are "
@@ -181,9 +193,10 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
         "actions were, then a bootstrap); `PTraceDQN` regresses on pure returns only (see `docs/deep_ctrace.md`). "
         "On each domain every learner has the same network, optimiser, buffer, exploration and step budget: "
         f"rl-zoo3's tuned DQN settings for that domain ({RL_ZOO_SOURCE}), not re-tuned for any learner. "
-        "The n matched to CTraceDQN is its mean sampled segment at the end of its earlier runs at the same "
-        "settings, fixed before the n-step runs (CartPole-v1: 39, from 38.8 over the first protocol's seeds "
-        "0-9; this protocol's own mean is in the table).",
+        "The n matched to CTraceDQN is its mean sampled segment at the end of its runs at the same "
+        "settings, fixed before the matched n-step runs ("
+        + "; ".join(f"{domain}: {n}, from {MATCHED_N_SOURCE[domain]}" for domain, n in MATCHED_N.items())
+        + "; each domain's table gives this protocol's own mean).",
         "",
         "Measures: greedy return over 20 evaluation episodes after training; on-line return (the training "
         "episodes', exploration included); area under the learning curve (each training step scored with "

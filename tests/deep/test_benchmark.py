@@ -6,13 +6,22 @@ from __future__ import annotations
 import importlib.util
 import json
 import math
+from datetime import datetime, timedelta
 from pathlib import Path
 
 import pytest
 
 from benchmarks.deep_ctrace import __main__ as cli
 from benchmarks.deep_ctrace import protocol, run
-from benchmarks.deep_ctrace.analysis import ahead, best_n_step, comparison_rows, noise_cost_rows, pooled_noise_rows
+from benchmarks.deep_ctrace.analysis import (
+    ahead,
+    best_n_step,
+    comparison_rows,
+    differences,
+    grouped,
+    noise_cost_rows,
+    pooled_noise_rows,
+)
 from benchmarks.deep_ctrace.protocol import (
     CARTPOLE,
     CTRACE,
@@ -22,6 +31,7 @@ from benchmarks.deep_ctrace.protocol import (
     HEXAPOD,
     LUNARLANDER,
     MATCHED_N,
+    MOUNTAINCAR,
     NOISY_CARTPOLE,
     NONMARKOV,
     PTRACE,
@@ -97,15 +107,24 @@ def test_the_suite_runs_each_domain_at_its_tuned_settings_and_length():
                 {k: v for k, v in entry.items() if k != "n_timesteps"}
 
 
-def test_paper_grid_runs_every_cartpole_learner_first_seed_by_seed():
+def test_paper_grid_runs_the_suite_first_every_learner_seed_by_seed():
     keys = make_keys("paper")
     suite = [k for k in keys if k["settings"]["hyper"] == "tuned"]
-    assert keys[:len(suite)] == suite and {k["domain"] for k in suite} == {CARTPOLE}
-    learners = [(k["algorithm"], k["settings"]["kwargs"].get("n_steps", 1), k["seed"]) for k in suite]
-    assert learners == [(algorithm, n, seed) for seed in range(protocol.PAPER_SEEDS)
-                        for algorithm, n in (("dqn", 1), ("dqn", 3), ("dqn", 10), ("dqn", MATCHED_N[CARTPOLE]),
+    assert keys[:len(suite)] == suite
+    learners = [(k["domain"], k["algorithm"], k["settings"]["kwargs"].get("n_steps", 1), k["seed"]) for k in suite]
+    assert learners == [(domain, algorithm, n, seed) for domain, seeds in ((CARTPOLE, protocol.PAPER_SEEDS),
+                                                                           (MOUNTAINCAR, protocol.PAPER_SEEDS_OTHER))
+                        for seed in range(seeds)
+                        for algorithm, n in (("dqn", 1), ("dqn", 3), ("dqn", 10), ("dqn", MATCHED_N[domain]),
                                              ("ctrace_dqn", 1), ("ptrace_dqn", 1))]
+    assert protocol.PAPER_SEEDS >= 10 and protocol.PAPER_SEEDS_OTHER >= 5
     assert len({run_id(k) for k in keys}) == len(keys)
+
+
+def test_paper_grid_runs_n_step_dqn_on_the_nonmarkov_problem_at_both_settings():
+    keys = [k for k in make_keys("paper") if k["domain"] == NONMARKOV and k["settings"]["kwargs"].get("n_steps")]
+    assert sorted((k["settings"]["hyper"], k["settings"]["kwargs"]["n_steps"], k["seed"]) for k in keys) == \
+        [(hyper, 3, seed) for hyper in ("sb3", "zoo") for seed in range(10)]
 
 
 def test_paper_grid_keeps_every_committed_run():
@@ -151,6 +170,21 @@ def test_matched_n_is_ctrace_dqns_measured_mean_segment():
                and r["key"]["algorithm"] == "ctrace_dqn" and r["key"]["settings"]["hyper"] == "zoo"
                and not r["key"]["settings"]["kwargs"].get("cut_rule")]
     assert len(lengths) == 10 and round(sum(lengths) / len(lengths)) == MATCHED_N[CARTPOLE] == 39
+
+
+def test_mountaincar_matched_n_is_this_suites_own_ctrace_dqn_mean_segment():
+    """MountainCar-v0 had no earlier runs: its n is the mean over the suite's own CTraceDQN runs,
+    every one of which finished before the first n = 17 run."""
+    records = [r for r in _committed() if r["key"]["domain"] == MOUNTAINCAR]
+    ctrace = [r for r in records if r["key"]["algorithm"] == "ctrace_dqn"]
+    matched = [r for r in records if r["key"]["settings"]["kwargs"].get("n_steps") == MATCHED_N[MOUNTAINCAR]]
+    lengths = [r["result"]["segment_length"] for r in ctrace]
+    assert len(lengths) == protocol.PAPER_SEEDS_OTHER and round(sum(lengths) / len(lengths)) == MATCHED_N[MOUNTAINCAR] == 17
+    def finished(record):
+        return datetime.fromisoformat(record["finished_at"].replace("Z", "+00:00"))
+
+    started = [finished(r) - timedelta(seconds=r["elapsed_s"]) for r in matched]
+    assert matched and max(map(finished, ctrace)) < min(started)
 
 
 def test_the_committed_paper_grid_is_complete():
@@ -220,3 +254,19 @@ def test_noise_cost_takes_every_noiseless_seed_and_names_the_seed_sets():
     (row,) = noise_cost_rows(records, digits=1)
     assert row[0] == "DQN (rl-zoo3 CartPole)" and "(seeds 0-9)" in row[1] and "8 runs: 2 cells, seeds 0-3" in row[2]
     assert row[3].startswith("60.0 ± ") and not math.isnan(float(row[3].split(" ± ")[1]))
+
+
+def test_trace_learners_are_compared_with_every_dqn_of_their_settings():
+    """On the non-Markov problem: CTraceDQN against 1-step and 3-step DQN at the same settings,
+    never against a DQN of the other settings."""
+    def run(algorithm, hyper, value, n=None):
+        return [_record(algorithm, NONMARKOV, s, {"greedy_mean": value + s, "online_mean": value + s}, hyper=hyper,
+                        kwargs={"n_steps": n} if n else None) for s in range(3)]
+
+    records = [*run("dqn", "zoo", 0.0), *run("dqn", "zoo", 10.0, n=3), *run("ctrace_dqn", "zoo", 5.0),
+               *run("dqn", "sb3", 100.0)]
+    groups = grouped(records, NONMARKOV)
+    rows = differences(groups, digits=1)
+    assert [row[0] for row in rows] == ["CTraceDQN (rl-zoo3 CartPole) − DQN (rl-zoo3 CartPole)",
+                                        "CTraceDQN (rl-zoo3 CartPole) − DQN n=3 (rl-zoo3 CartPole)"]
+    assert rows[0][1].startswith("+5.0 ± ") and rows[1][1].startswith("-5.0 ± ") and rows[1][1].endswith("disagrees")

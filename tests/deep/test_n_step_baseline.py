@@ -15,7 +15,7 @@ from stable_baselines3.common.buffers import NStepReplayBuffer
 from stable_baselines3.common.monitor import Monitor
 
 from benchmarks.deep_ctrace import run
-from benchmarks.deep_ctrace.protocol import CARTPOLE, make_keys
+from benchmarks.deep_ctrace.protocol import CARTPOLE, MATCHED_N, MOUNTAINCAR, NONMARKOV, make_keys
 
 STEPS = 512  # two of the tuned train_freq (256), below its learning_starts (1,000): random actions, no update
 
@@ -37,8 +37,13 @@ class Recorder(gym.Wrapper):
         return observation, reward, terminated, truncated, info
 
 
-def n_step_keys():
-    return [k for k in make_keys("paper") if k["domain"] == CARTPOLE and k["settings"]["kwargs"].get("n_steps", 1) > 1]
+def n_step_keys(domain: str):
+    return [k for k in make_keys("paper") if k["domain"] == domain and k["settings"]["kwargs"].get("n_steps", 1) > 1]
+
+
+#: (domain, settings, n) of every n-step learner of the paper grid
+N_STEP_LEARNERS = sorted({(k["domain"], k["settings"]["hyper"], k["settings"]["kwargs"]["n_steps"])
+                          for domain in (CARTPOLE, MOUNTAINCAR, NONMARKOV) for k in n_step_keys(domain)})
 
 
 def hand_target(recorder: Recorder, model: DQN, start: int, n: int) -> float:
@@ -51,18 +56,19 @@ def hand_target(recorder: Recorder, model: DQN, start: int, n: int) -> float:
         if recorder.terminated[t] or recorder.truncated[t]:
             break
     bootstrap = 0.0 if recorder.terminated[t] else float(model.q_net_target(
-        th.as_tensor(recorder.next_observations[t][None], dtype=th.float32)).max())
+        th.as_tensor(np.asarray(recorder.next_observations[t])[None], dtype=th.float32)).max())
     return total + gamma ** (m + 1) * bootstrap
 
 
-def test_paper_grid_has_the_three_n_step_learners():
-    assert sorted({k["settings"]["kwargs"]["n_steps"] for k in n_step_keys()}) == [3, 10, 39]
+def test_paper_grid_has_the_three_n_step_learners_on_each_suite_domain():
+    for domain in (CARTPOLE, MOUNTAINCAR):
+        assert sorted({k["settings"]["kwargs"]["n_steps"] for k in n_step_keys(domain)}) == [3, 10, MATCHED_N[domain]]
 
 
-@pytest.mark.parametrize("n", [3, 10, 39])
-def test_benchmark_n_step_dqn_regresses_on_n_step_returns(tmp_path, n):
-    key = next(k for k in n_step_keys() if k["settings"]["kwargs"]["n_steps"] == n)
-    recorder = Recorder(run.make_env(CARTPOLE, key["settings"]["env"]))
+@pytest.mark.parametrize("domain, hyper, n", N_STEP_LEARNERS)
+def test_benchmark_n_step_dqn_regresses_on_n_step_returns(tmp_path, domain, hyper, n):
+    key = next(k for k in n_step_keys(domain) if (k["settings"]["hyper"], k["settings"]["kwargs"]["n_steps"]) == (hyper, n))
+    recorder = Recorder(run.make_env(domain, key["settings"]["env"]))
     model = run.build_model(key, Monitor(recorder)).learn(STEPS)
     buffer = model.replay_buffer
     assert isinstance(buffer, NStepReplayBuffer) and (buffer.n_steps, buffer.gamma) == (n, model.gamma)
