@@ -20,8 +20,10 @@ from tests.hardware.pty_thread import served
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="pseudo-terminals as used here are Linux's")
 #: The robot's process: open the env on the served board, walk, say so, and keep walking.
 WALKER = """
-import json, sys
+import json, signal, sys
 import gymnasium as gym
+# a test runner started under nohup passes SIGHUP on ignored, which the env rightly keeps ignored
+signal.signal(signal.SIGHUP, signal.SIG_DFL)
 import sb3_traces.hardware
 env = gym.make("HexapodSerial-v0", **json.loads(sys.argv[1]))
 env.reset(seed=0)
@@ -72,16 +74,18 @@ def test_the_previous_handlers_are_back_after_close(make_env):
 
     before = {signum: signal.getsignal(signum) for signum in estop.STOP_SIGNALS}
     signal.signal(signal.SIGTERM, mine)
+    signal.signal(signal.SIGHUP, signal.SIG_DFL)  # not ignored, even if the runner was started under nohup
     try:
         env, _, _ = make_env()
         env.reset(seed=0)
-        assert signal.getsignal(signal.SIGTERM) is not mine and signal.getsignal(signal.SIGHUP) is not before[signal.SIGHUP]
+        assert signal.getsignal(signal.SIGTERM) is not mine and signal.getsignal(signal.SIGHUP) is not signal.SIG_DFL
         env.close()
         assert signal.getsignal(signal.SIGTERM) is mine
-        assert signal.getsignal(signal.SIGHUP) is before[signal.SIGHUP]
+        assert signal.getsignal(signal.SIGHUP) is signal.SIG_DFL
         assert signal.getsignal(signal.SIGINT) is before[signal.SIGINT]
     finally:
         signal.signal(signal.SIGTERM, before[signal.SIGTERM])
+        signal.signal(signal.SIGHUP, before[signal.SIGHUP])
 
 
 @pytest.mark.usefixtures("no_env_open")
