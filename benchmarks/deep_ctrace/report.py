@@ -139,9 +139,14 @@ def suite_sections(records: list[dict[str, Any]], out: Path) -> list[str]:
     return lines
 
 
+def on_todays_stack(record: dict[str, Any]) -> bool:
+    """Whether a run kept its library versions (every run since the first protocol's does)."""
+    return "determinism" in record["result"]
+
+
 def stack_text(groups: dict[tuple, list[dict[str, Any]]]) -> str:
     """Which learners' runs were recorded on today's library stack, where the others' were not."""
-    today = [name for (_, name), group in groups.items() if all("determinism" in r["result"] for r in group)]
+    today = [name for (_, name), group in groups.items() if all(map(on_todays_stack, group))]
     if not today or len(today) == len({name for _, name in groups}):
         return ""
     return (f" The runs of {', '.join(today)} were made on today's library stack (their versions are in each "
@@ -182,7 +187,7 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
     cpu_hours = sum(r["result"]["cpu_s"] for r in records) / 3600
     suite = [r for r in records if r["key"]["settings"]["hyper"] == "tuned"]
     suite_cpu = sum(r["result"]["cpu_s"] for r in suite) / 3600
-    earlier = [r for r in records if "determinism" not in r["result"]]
+    earlier = [r for r in records if not on_todays_stack(r)]
     same, compared = repeated_runs(records)
     lines = [
         f"# C-Trace with a neural network against DQN and n-step DQN ({scale} scale)",

@@ -180,6 +180,7 @@ def test_mountaincar_matched_n_is_this_suites_own_ctrace_dqn_mean_segment():
     matched = [r for r in records if r["key"]["settings"]["kwargs"].get("n_steps") == MATCHED_N[MOUNTAINCAR]]
     lengths = [r["result"]["segment_length"] for r in ctrace]
     assert len(lengths) == protocol.PAPER_SEEDS_OTHER and round(sum(lengths) / len(lengths)) == MATCHED_N[MOUNTAINCAR] == 17
+
     def finished(record):
         return datetime.fromisoformat(record["finished_at"].replace("Z", "+00:00"))
 
