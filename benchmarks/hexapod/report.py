@@ -80,7 +80,7 @@ def _row(label: str, measures) -> list[str]:
 
 
 RESULT_HEADER = ["learner, setting, protocol", "on-line, first 10,000", "on-line, whole run", "greedy at 5,000",
-                 "greedy at the end", "non-policy actions", "on-line level held (runs, median step)",
+                 "greedy at the end", "non-policy actions, last log window (≤ 1,000 steps)", "on-line level held (runs, median step)",
                  "greedy level (runs, median step)", "comparable (runs, median step)"]
 
 

@@ -67,14 +67,15 @@ class GreedyCheckpoints(BaseCallback):
 
 
 def run_learner(name: str, seed: int, settings: dict[str, Any]) -> dict[str, Any]:
-    """Train C-Trace or QL; on-line curve, greedy checkpoints, share of non-policy actions."""
+    """Train C-Trace or QL; on-line curve, greedy checkpoints, share of non-policy actions in the
+    last log window (the learner's log dump, every 1,000 steps at most, resets its counters)."""
     steps = settings["steps"]
     env = ForwardMickeys(make_env(settings["protocol"], **settings["env"]))
     model = ALGOS[name](env, seed=seed, exploration="boltzmann", **settings["hyper"])
     checkpoints = GreedyCheckpoints(settings["checkpoints"], seed, settings["env"])
     model.learn(total_timesteps=steps, callback=checkpoints)
     curve = per_window(env.counts, steps)
-    stats = model._stats  # counters since the last log dump: none in these runs
+    stats = model._stats  # counters since the last log dump: the run's last window, not its whole
     return {
         "curve": curve.tolist(),
         "online_mean": float(curve.mean()),
