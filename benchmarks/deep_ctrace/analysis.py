@@ -45,6 +45,11 @@ def learner(key: dict[str, Any]) -> str:
     return f"{name} ({HYPER_NAMES[hyper]}{variant})"
 
 
+def is_dqn(name: str) -> bool:
+    """Whether the learner labelled ``name`` is a DQN (1-step or n-step) rather than a trace learner."""
+    return name.startswith("DQN")
+
+
 def cell(key: dict[str, Any]) -> tuple[str, float] | None:
     """The noisy pole-and-cart's (model, level); None elsewhere."""
     env = key["settings"]["env"]
@@ -198,7 +203,7 @@ def settings_of(name: str) -> str:
 
 def dqn_baselines(groups: dict[tuple, list[dict[str, Any]]], where: tuple | None, settings: str) -> list[str]:
     """The DQN learners (1-step and n-step) that ran with ``settings`` in cell ``where``."""
-    return [name for w, name in groups if w == where and name.startswith("DQN") and settings_of(name) == settings]
+    return [name for w, name in groups if w == where and is_dqn(name) and settings_of(name) == settings]
 
 
 def differences(groups: dict[tuple, list[dict[str, Any]]], digits: int) -> list[list[Any]]:
@@ -206,7 +211,7 @@ def differences(groups: dict[tuple, list[dict[str, Any]]], digits: int) -> list[
     same cell: greedy and on-line."""
     rows = []
     for (where, name), group in groups.items():
-        if name.startswith("DQN"):
+        if is_dqn(name):
             continue
         for baseline in dqn_baselines(groups, where, settings_of(name)):
             row = [] if where is None else [where[0] if where[1] else "(none)", f"{100 * where[1]:g} %"]
@@ -234,7 +239,7 @@ def pooled_noise_rows(records: list[dict[str, Any]], digits: int) -> list[list[A
               if r["key"]["domain"] == NOISY_CARTPOLE}
     rows = []
     for name in dict.fromkeys(n for n, _, _ in by_run):
-        if name.startswith("DQN"):
+        if is_dqn(name):
             continue
         baseline = f"DQN ({settings_of(name)})"
         pairs = [(where, seed) for n, where, seed in by_run if n == name and where[1] > 0
