@@ -48,11 +48,12 @@ def dqn_n(n: int) -> Learner:
 N_STEPS = (3, 10)
 #: per domain, the n matched to CTraceDQN's mean sampled segment at the end of its runs there at
 #: the same settings, fixed before the matched n-step runs (a test recomputes it from the records)
-MATCHED_N: dict[str, int] = {CARTPOLE: 39, MOUNTAINCAR: 17}
+MATCHED_N: dict[str, int] = {CARTPOLE: 39, MOUNTAINCAR: 17, ACROBOT: 12}
 #: per domain, where its matched n was measured
 MATCHED_N_SOURCE: dict[str, str] = {
     CARTPOLE: "38.8 over the first protocol's CTraceDQN runs at the same settings, seeds 0-9",
     MOUNTAINCAR: "17.15 over this suite's own CTraceDQN runs, seeds 0-4, made before any n = 17 run",
+    ACROBOT: "12.30 over this suite's own CTraceDQN runs, seeds 0-4, made before any n = 12 run",
 }
 
 
@@ -71,15 +72,16 @@ MAIN = (DQN_SB3, CTRACE_SB3, DQN_ZOO, CTRACE_ZOO)
 
 #: seeds of the paper scale's CartPole-v1, every learner of the comparison
 PAPER_SEEDS = 10
-#: seeds of the paper scale's MountainCar-v0 (the cheapest of the other three suite domains: its
-#: tuned entry makes about 60,000 gradient steps a run, Acrobot-v1's and LunarLander-v3's 100,000)
+#: seeds of the paper scale's MountainCar-v0 and Acrobot-v1 (their tuned entries make about 60,000
+#: and 100,000 gradient steps of batch 128 a run, against CartPole-v1's 24,500 of batch 64)
 PAPER_SEEDS_OTHER = 5
-#: the paper scale's suite: CartPole-v1 and MountainCar-v0, every learner (DQN, n-step DQN at 3, 10
-#: and CTraceDQN's own mean segment length, CTraceDQN, PTraceDQN), seed by seed; Acrobot-v1 and
-#: LunarLander-v3 are the full scale's
+#: the paper scale's suite: CartPole-v1, MountainCar-v0 and Acrobot-v1, every learner (DQN, n-step
+#: DQN at 3, 10 and CTraceDQN's own mean segment length, CTraceDQN, PTraceDQN), seed by seed;
+#: LunarLander-v3 is the full scale's
 PAPER_SUITE: list[tuple[str, list[Learner], range]] = [
     (CARTPOLE, suite_learners(CARTPOLE), range(PAPER_SEEDS)),
     (MOUNTAINCAR, suite_learners(MOUNTAINCAR), range(PAPER_SEEDS_OTHER)),
+    (ACROBOT, suite_learners(ACROBOT), range(PAPER_SEEDS_OTHER)),
 ]
 
 #: the runs of the first protocol, kept as recorded (on an earlier library stack): CartPole-v1 at

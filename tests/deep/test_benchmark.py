@@ -23,6 +23,7 @@ from benchmarks.deep_ctrace.analysis import (
     pooled_noise_rows,
 )
 from benchmarks.deep_ctrace.protocol import (
+    ACROBOT,
     CARTPOLE,
     CTRACE,
     CTRACE_SB3,
@@ -113,7 +114,8 @@ def test_paper_grid_runs_the_suite_first_every_learner_seed_by_seed():
     assert keys[:len(suite)] == suite
     learners = [(k["domain"], k["algorithm"], k["settings"]["kwargs"].get("n_steps", 1), k["seed"]) for k in suite]
     assert learners == [(domain, algorithm, n, seed) for domain, seeds in ((CARTPOLE, protocol.PAPER_SEEDS),
-                                                                           (MOUNTAINCAR, protocol.PAPER_SEEDS_OTHER))
+                                                                           (MOUNTAINCAR, protocol.PAPER_SEEDS_OTHER),
+                                                                           (ACROBOT, protocol.PAPER_SEEDS_OTHER))
                         for seed in range(seeds)
                         for algorithm, n in (("dqn", 1), ("dqn", 3), ("dqn", 10), ("dqn", MATCHED_N[domain]),
                                              ("ctrace_dqn", 1), ("ptrace_dqn", 1))]
@@ -172,14 +174,15 @@ def test_matched_n_is_ctrace_dqns_measured_mean_segment():
     assert len(lengths) == 10 and round(sum(lengths) / len(lengths)) == MATCHED_N[CARTPOLE] == 39
 
 
-def test_mountaincar_matched_n_is_this_suites_own_ctrace_dqn_mean_segment():
-    """MountainCar-v0 had no earlier runs: its n is the mean over the suite's own CTraceDQN runs,
-    every one of which finished before the first n = 17 run."""
-    records = [r for r in _committed() if r["key"]["domain"] == MOUNTAINCAR]
+@pytest.mark.parametrize("domain, n", [(MOUNTAINCAR, 17), (ACROBOT, 12)])
+def test_matched_n_is_this_suites_own_ctrace_dqn_mean_segment(domain, n):
+    """MountainCar-v0 and Acrobot-v1 had no earlier runs: the n of each is the mean over the suite's
+    own CTraceDQN runs there, every one of which finished before the first run of that n."""
+    records = [r for r in _committed() if r["key"]["domain"] == domain]
     ctrace = [r for r in records if r["key"]["algorithm"] == "ctrace_dqn"]
-    matched = [r for r in records if r["key"]["settings"]["kwargs"].get("n_steps") == MATCHED_N[MOUNTAINCAR]]
+    matched = [r for r in records if r["key"]["settings"]["kwargs"].get("n_steps") == MATCHED_N[domain]]
     lengths = [r["result"]["segment_length"] for r in ctrace]
-    assert len(lengths) == protocol.PAPER_SEEDS_OTHER and round(sum(lengths) / len(lengths)) == MATCHED_N[MOUNTAINCAR] == 17
+    assert len(lengths) == protocol.PAPER_SEEDS_OTHER and round(sum(lengths) / len(lengths)) == MATCHED_N[domain] == n
 
     def finished(record):
         return datetime.fromisoformat(record["finished_at"].replace("Z", "+00:00"))
