@@ -15,9 +15,11 @@ from stable_baselines3.common.buffers import NStepReplayBuffer
 from stable_baselines3.common.monitor import Monitor
 
 from benchmarks.deep_ctrace import run
-from benchmarks.deep_ctrace.protocol import ACROBOT, CARTPOLE, MATCHED_N, MOUNTAINCAR, NONMARKOV, make_keys
+from benchmarks.deep_ctrace.protocol import MATCHED_N, PAPER_SUITE, make_keys
 
-STEPS = 512  # two of the tuned train_freq (256), below its learning_starts (1,000): random actions, no update
+#: on CartPole-v1 two of its tuned train_freq (256), below its learning_starts (1,000): random actions, no
+#: update; elsewhere (learning_starts 0) updates run, and both sides of a check use the final target network
+STEPS = 512
 
 
 class Recorder(gym.Wrapper):
@@ -43,7 +45,7 @@ def n_step_keys(domain: str):
 
 #: (domain, settings, n) of every n-step learner of the paper grid
 N_STEP_LEARNERS = sorted({(k["domain"], k["settings"]["hyper"], k["settings"]["kwargs"]["n_steps"])
-                          for domain in (CARTPOLE, MOUNTAINCAR, ACROBOT, NONMARKOV) for k in n_step_keys(domain)})
+                          for k in make_keys("paper") if k["settings"]["kwargs"].get("n_steps", 1) > 1})
 
 
 def hand_target(recorder: Recorder, model: DQN, start: int, n: int) -> float:
@@ -61,7 +63,7 @@ def hand_target(recorder: Recorder, model: DQN, start: int, n: int) -> float:
 
 
 def test_paper_grid_has_the_three_n_step_learners_on_each_suite_domain():
-    for domain in (CARTPOLE, MOUNTAINCAR, ACROBOT):
+    for domain, _, _ in PAPER_SUITE:
         assert sorted({k["settings"]["kwargs"]["n_steps"] for k in n_step_keys(domain)}) == [3, 10, MATCHED_N[domain]]
 
 
