@@ -1,13 +1,17 @@
 """``python -m benchmarks.deep_ctrace``: run (or resume) a scale's sweep into its results folder and
-write the report (``--report-only``: from the records alone)."""
+write the report (``--report-only``: from the records alone; ``--domain``/``--learner``: only those
+runs of the scale, e.g. a new domain's CTraceDQN runs first, to measure the n its matched n-step
+DQN takes before any of those runs)."""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 from typing import Any
 
+from benchmarks.deep_ctrace.analysis import learner
 from benchmarks.deep_ctrace.protocol import SCALES, make_keys
 from benchmarks.deep_ctrace.report import write_report
 from benchmarks.deep_ctrace.run import run_deep_ctrace
@@ -21,10 +25,28 @@ def default_output(scale: str) -> Path:
     return RESULTS_ROOT / EXPERIMENT if scale == "paper" else RESULTS_ROOT / "scratch" / scale / EXPERIMENT
 
 
-def run(scale: str, out: Path, options: SweepOptions) -> list[dict[str, Any]]:
-    """Run (or resume) the sweep of ``scale`` into ``out`` and write the report."""
+def selected(keys: list[dict[str, Any]], domains: list[str], learners: list[str]) -> list[dict[str, Any]]:
+    """The keys on one of ``domains`` by one of ``learners`` (the report's labels, e.g. ``DQN n=3``),
+    in their order; an empty list selects all. A name the keys do not hold is an error naming those they do."""
+    for wanted, held, option in ((domains, [key["domain"] for key in keys], "--domain"),
+                                 (learners, [learner(key) for key in keys], "--learner")):
+        unknown = [name for name in wanted if name not in held]
+        if unknown:
+            choices = ", ".join(repr(name) for name in dict.fromkeys(held))
+            raise ValueError(f"{option} {', '.join(map(repr, unknown))} is not in this scale; choose from {choices}")
+    return [key for key in keys if (not domains or key["domain"] in domains)
+            and (not learners or learner(key) in learners)]
+
+
+def run(scale: str, out: Path, options: SweepOptions, domains: list[str] = (), learners: list[str] = ()
+        ) -> list[dict[str, Any]]:
+    """Run (or resume) the sweep of ``scale`` into ``out``, only the runs of ``domains`` and
+    ``learners`` if given, and write the report from every run of the scale in the records."""
     out.mkdir(parents=True, exist_ok=True)
-    records = options.run(run_deep_ctrace, make_keys(scale), out / "results.jsonl", "deep C-Trace runs")
+    keys, path = make_keys(scale), out / "results.jsonl"
+    records = options.run(run_deep_ctrace, selected(keys, list(domains), list(learners)), path, "deep C-Trace runs")
+    if domains or learners:
+        records = dataclasses.replace(options, report_only=True).run(run_deep_ctrace, keys, path, "deep C-Trace runs")
     write_report(records, scale, out)
     return records
 
@@ -40,10 +62,18 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--ray-address", default=None, help='Ray cluster ("auto" joins a running one)')
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     parser.add_argument("--report-only", action="store_true", help="run nothing; write the report from the records")
+    parser.add_argument("--domain", action="append", default=[], metavar="ENV_ID",
+                        help="run only this domain's runs of the scale (repeatable; e.g. LunarLander-v3)")
+    parser.add_argument("--learner", action="append", default=[], metavar="LABEL",
+                        help="run only this learner's runs, by its report label (repeatable; e.g. CTraceDQN, 'DQN n=3')")
     args = parser.parse_args(argv)
     options = SweepOptions(args.backend, args.workers, args.ray_address, not args.no_progress, args.report_only)
     out = args.out or default_output(args.scale)
-    run(args.scale, out, options)
+    try:
+        selected(make_keys(args.scale), args.domain, args.learner)
+    except ValueError as error:  # a name not in the scale: say which are
+        parser.error(str(error))
+    run(args.scale, out, options, args.domain, args.learner)
     print((out / "report.md").read_text())
 
 

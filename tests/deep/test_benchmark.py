@@ -85,6 +85,33 @@ def test_tiny_grid_end_to_end(tmp_path, tiny_scale):
     assert (tmp_path / "report.md").read_text() == report
 
 
+def test_a_filtered_run_runs_only_its_keys_and_reports_every_recorded_run_of_the_scale(tmp_path, tiny_scale,
+                                                                                        monkeypatch):
+    ran, reported = [], []
+    monkeypatch.setattr(cli, "run_deep_ctrace", lambda key: ran.append(key) or {"steps": key["settings"]["steps"]})
+    monkeypatch.setattr(cli, "write_report", lambda records, scale, out: reported.append(records))
+    serial = SweepOptions(workers=1, progress_bar=False)
+    cli.run("quick", tmp_path, serial, [LUNARLANDER], ["CTraceDQN"])
+    assert [(key["domain"], key["algorithm"], key["seed"]) for key in ran] == [(LUNARLANDER, "ctrace_dqn", 0)]
+    cli.run("quick", tmp_path, serial, [CARTPOLE], ["DQN n=3", "PTraceDQN"])
+    assert [(key["algorithm"], key["seed"]) for key in ran[1:]] == [("dqn", 0), ("ptrace_dqn", 0), ("dqn", 1),
+                                                                   ("ptrace_dqn", 1)]
+    assert all(key["settings"]["kwargs"]["n_steps"] == 3 for key in ran[1:] if key["algorithm"] == "dqn")
+    order = [run_id(key) for key in make_keys("quick")]
+    assert [record["id"] for record in reported[-1]] == sorted(map(run_id, ran), key=order.index)
+    cli.run("quick", tmp_path, serial, [LUNARLANDER], ["CTraceDQN"])  # resumed: nothing rerun
+    assert len(ran) == 5
+
+
+@pytest.mark.parametrize("option, name, held", [("--domain", "Acrobot-v1", "'LunarLander-v3'"),
+                                                ("--learner", "DQN n=4", "'DQN n=10'")])
+def test_a_filter_outside_the_scale_names_what_it_holds(tiny_scale, capsys, option, name, held):
+    with pytest.raises(SystemExit):
+        cli.main(["--scale", "quick", option, name, "--no-progress"])
+    error = capsys.readouterr().err
+    assert f"{option} {name!r} is not in this scale" in error and held in error
+
+
 def test_binned_curve_means_the_episodes_ending_in_each_bin():
     assert run.binned_curve([2, 3, 5, 10], [2.0, 3.0, 5.0, 10.0], steps=20, bins=4) == [2.5, 5.0, None, 10.0]
 
