@@ -17,7 +17,7 @@ entry, on every domain) and ``sb3`` (SB3's DQN defaults with the budget rule of
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 from benchmarks.common.deep_baselines import deep_hyperparameters
 from sb3_traces.ctrace_dqn.zoo_settings import RL_ZOO_DQN, RL_ZOO_DQN_CARTPOLE
@@ -46,20 +46,26 @@ def dqn_n(n: int) -> Learner:
 
 #: SB3's n-step DQN at the two usual lengths
 N_STEPS = (3, 10)
+class MatchedN(NamedTuple):
+    """The n of a domain's n-step DQN matched to CTraceDQN, and where it was measured."""
+
+    n: int
+    source: str
+
+
 #: per domain, the n matched to CTraceDQN's mean sampled segment at the end of its runs there at
 #: the same settings, fixed before the matched n-step runs (a test recomputes it from the records)
-MATCHED_N: dict[str, int] = {CARTPOLE: 39, MOUNTAINCAR: 17, ACROBOT: 12}
-#: per domain, where its matched n was measured
-MATCHED_N_SOURCE: dict[str, str] = {
-    CARTPOLE: "38.8 over the first protocol's CTraceDQN runs at the same settings, seeds 0-9",
-    MOUNTAINCAR: "17.15 over this suite's own CTraceDQN runs, seeds 0-4, made before any n = 17 run",
-    ACROBOT: "12.30 over this suite's own CTraceDQN runs, seeds 0-4, made before any n = 12 run",
+MATCHED_N: dict[str, MatchedN] = {
+    CARTPOLE: MatchedN(39, "38.8 over the first protocol's CTraceDQN runs at the same settings, seeds 0-9"),
+    MOUNTAINCAR: MatchedN(17, "17.15 over this suite's own CTraceDQN runs, seeds 0-4, made before any n = 17 run"),
+    ACROBOT: MatchedN(12, "12.30 over this suite's own CTraceDQN runs, seeds 0-4, made before any n = 12 run"),
 }
 
 
 def suite_learners(domain: str) -> list[Learner]:
     """Every learner of the comparison on ``domain`` (the matched n only where it was measured)."""
-    n_steps = [*N_STEPS, *([MATCHED_N[domain]] if domain in MATCHED_N and MATCHED_N[domain] not in N_STEPS else [])]
+    matched = [MATCHED_N[domain].n] if domain in MATCHED_N else []
+    n_steps = [*N_STEPS, *(n for n in matched if n not in N_STEPS)]
     return [DQN, *map(dqn_n, n_steps), CTRACE, PTRACE]
 
 

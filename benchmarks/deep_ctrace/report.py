@@ -26,7 +26,6 @@ from benchmarks.deep_ctrace.protocol import (
     CARTPOLE,
     HEXAPOD,
     MATCHED_N,
-    MATCHED_N_SOURCE,
     NOISY_CARTPOLE,
     NONMARKOV,
     RL_ZOO_PUBLISHED,
@@ -200,7 +199,7 @@ def write_report(records: list[dict[str, Any]], scale: str, out: Path) -> str:
         f"rl-zoo3's tuned DQN settings for that domain ({RL_ZOO_SOURCE}), not re-tuned for any learner. "
         "The n matched to CTraceDQN is its mean sampled segment at the end of its runs at the same "
         "settings, fixed before the matched n-step runs ("
-        + "; ".join(f"{domain}: {n}, from {MATCHED_N_SOURCE[domain]}" for domain, n in MATCHED_N.items())
+        + "; ".join(f"{domain}: {matched.n}, from {matched.source}" for domain, matched in MATCHED_N.items())
         + "; each domain's table gives this protocol's own mean).",
         "",
         "Measures: greedy return over 20 evaluation episodes after training; on-line return (the training "

@@ -144,7 +144,7 @@ def test_paper_grid_runs_the_suite_first_every_learner_seed_by_seed():
                                                                            (MOUNTAINCAR, protocol.PAPER_SEEDS_OTHER),
                                                                            (ACROBOT, protocol.PAPER_SEEDS_OTHER))
                         for seed in range(seeds)
-                        for algorithm, n in (("dqn", 1), ("dqn", 3), ("dqn", 10), ("dqn", MATCHED_N[domain]),
+                        for algorithm, n in (("dqn", 1), ("dqn", 3), ("dqn", 10), ("dqn", MATCHED_N[domain].n),
                                              ("ctrace_dqn", 1), ("ptrace_dqn", 1))]
     assert protocol.PAPER_SEEDS >= 10 and protocol.PAPER_SEEDS_OTHER >= 5
     assert len({run_id(k) for k in keys}) == len(keys)
@@ -198,7 +198,7 @@ def test_matched_n_is_ctrace_dqns_measured_mean_segment():
     lengths = [r["result"]["segment_length"] for r in records if r["key"]["domain"] == CARTPOLE
                and r["key"]["algorithm"] == "ctrace_dqn" and r["key"]["settings"]["hyper"] == "zoo"
                and not r["key"]["settings"]["kwargs"].get("cut_rule")]
-    assert len(lengths) == 10 and round(sum(lengths) / len(lengths)) == MATCHED_N[CARTPOLE] == 39
+    assert len(lengths) == 10 and round(sum(lengths) / len(lengths)) == MATCHED_N[CARTPOLE].n == 39
 
 
 @pytest.mark.parametrize("domain, n", [(MOUNTAINCAR, 17), (ACROBOT, 12)])
@@ -207,9 +207,9 @@ def test_matched_n_is_this_suites_own_ctrace_dqn_mean_segment(domain, n):
     own CTraceDQN runs there, every one of which finished before the first run of that n."""
     records = [r for r in _committed() if r["key"]["domain"] == domain]
     ctrace = [r for r in records if r["key"]["algorithm"] == "ctrace_dqn"]
-    matched = [r for r in records if r["key"]["settings"]["kwargs"].get("n_steps") == MATCHED_N[domain]]
+    matched = [r for r in records if r["key"]["settings"]["kwargs"].get("n_steps") == MATCHED_N[domain].n]
     lengths = [r["result"]["segment_length"] for r in ctrace]
-    assert len(lengths) == protocol.PAPER_SEEDS_OTHER and round(sum(lengths) / len(lengths)) == MATCHED_N[domain] == n
+    assert len(lengths) == protocol.PAPER_SEEDS_OTHER and round(sum(lengths) / len(lengths)) == MATCHED_N[domain].n == n
 
     def finished(record):
         return datetime.fromisoformat(record["finished_at"].replace("Z", "+00:00"))

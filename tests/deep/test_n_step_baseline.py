@@ -64,7 +64,7 @@ def hand_target(recorder: Recorder, model: DQN, start: int, n: int) -> float:
 
 def test_paper_grid_has_the_three_n_step_learners_on_each_suite_domain():
     for domain, _, _ in PAPER_SUITE:
-        assert sorted({k["settings"]["kwargs"]["n_steps"] for k in n_step_keys(domain)}) == [3, 10, MATCHED_N[domain]]
+        assert sorted({k["settings"]["kwargs"]["n_steps"] for k in n_step_keys(domain)}) == [3, 10, MATCHED_N[domain].n]
 
 
 @pytest.mark.parametrize("domain, hyper, n", N_STEP_LEARNERS)
