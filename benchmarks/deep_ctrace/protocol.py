@@ -59,6 +59,7 @@ MATCHED_N: dict[str, MatchedN] = {
     CARTPOLE: MatchedN(39, "38.8 over the first protocol's CTraceDQN runs at the same settings, seeds 0-9"),
     MOUNTAINCAR: MatchedN(17, "17.15 over this suite's own CTraceDQN runs, seeds 0-4, made before any n = 17 run"),
     ACROBOT: MatchedN(12, "12.30 over this suite's own CTraceDQN runs, seeds 0-4, made before any n = 12 run"),
+    LUNARLANDER: MatchedN(13, "12.78 over this suite's own CTraceDQN runs, seeds 0-4, made before any n = 13 run"),
 }
 
 
@@ -78,16 +79,17 @@ MAIN = (DQN_SB3, CTRACE_SB3, DQN_ZOO, CTRACE_ZOO)
 
 #: seeds of the paper scale's CartPole-v1, every learner of the comparison
 PAPER_SEEDS = 10
-#: seeds of the paper scale's MountainCar-v0 and Acrobot-v1 (their tuned entries make about 60,000
-#: and 100,000 gradient steps of batch 128 a run, against CartPole-v1's 24,500 of batch 64)
+#: seeds of the paper scale's MountainCar-v0, Acrobot-v1 and LunarLander-v3 (their tuned entries
+#: make about 60,000, 100,000 and 100,000 gradient steps of batch 128 a run, against CartPole-v1's
+#: 24,500 of batch 64)
 PAPER_SEEDS_OTHER = 5
-#: the paper scale's suite: CartPole-v1, MountainCar-v0 and Acrobot-v1, every learner (DQN, n-step
-#: DQN at 3, 10 and CTraceDQN's own mean segment length, CTraceDQN, PTraceDQN), seed by seed;
-#: LunarLander-v3 is the full scale's
+#: the paper scale's suite: every suite domain, every learner (DQN, n-step DQN at 3, 10 and
+#: CTraceDQN's own mean segment length, CTraceDQN, PTraceDQN), seed by seed, in the order they ran
 PAPER_SUITE: list[tuple[str, list[Learner], range]] = [
     (CARTPOLE, suite_learners(CARTPOLE), range(PAPER_SEEDS)),
     (MOUNTAINCAR, suite_learners(MOUNTAINCAR), range(PAPER_SEEDS_OTHER)),
     (ACROBOT, suite_learners(ACROBOT), range(PAPER_SEEDS_OTHER)),
+    (LUNARLANDER, suite_learners(LUNARLANDER), range(PAPER_SEEDS_OTHER)),
 ]
 
 #: the runs of the first protocol, kept as recorded (on an earlier library stack): CartPole-v1 at

@@ -142,7 +142,8 @@ def test_paper_grid_runs_the_suite_first_every_learner_seed_by_seed():
     learners = [(k["domain"], k["algorithm"], k["settings"]["kwargs"].get("n_steps", 1), k["seed"]) for k in suite]
     assert learners == [(domain, algorithm, n, seed) for domain, seeds in ((CARTPOLE, protocol.PAPER_SEEDS),
                                                                            (MOUNTAINCAR, protocol.PAPER_SEEDS_OTHER),
-                                                                           (ACROBOT, protocol.PAPER_SEEDS_OTHER))
+                                                                           (ACROBOT, protocol.PAPER_SEEDS_OTHER),
+                                                                           (LUNARLANDER, protocol.PAPER_SEEDS_OTHER))
                         for seed in range(seeds)
                         for algorithm, n in (("dqn", 1), ("dqn", 3), ("dqn", 10), ("dqn", MATCHED_N[domain].n),
                                              ("ctrace_dqn", 1), ("ptrace_dqn", 1))]
@@ -201,9 +202,9 @@ def test_matched_n_is_ctrace_dqns_measured_mean_segment():
     assert len(lengths) == 10 and round(sum(lengths) / len(lengths)) == MATCHED_N[CARTPOLE].n == 39
 
 
-@pytest.mark.parametrize("domain, n", [(MOUNTAINCAR, 17), (ACROBOT, 12)])
+@pytest.mark.parametrize("domain, n", [(MOUNTAINCAR, 17), (ACROBOT, 12), (LUNARLANDER, 13)])
 def test_matched_n_is_this_suites_own_ctrace_dqn_mean_segment(domain, n):
-    """MountainCar-v0 and Acrobot-v1 had no earlier runs: the n of each is the mean over the suite's
+    """MountainCar-v0, Acrobot-v1 and LunarLander-v3 had no earlier runs: the n of each is the mean over the suite's
     own CTraceDQN runs there, every one of which finished before the first run of that n."""
     records = [r for r in _committed() if r["key"]["domain"] == domain]
     ctrace = [r for r in records if r["key"]["algorithm"] == "ctrace_dqn"]
