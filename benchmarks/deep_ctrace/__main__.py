@@ -9,7 +9,7 @@ import argparse
 import dataclasses
 import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 from benchmarks.deep_ctrace.analysis import learner
 from benchmarks.deep_ctrace.protocol import SCALES, make_keys
@@ -25,26 +25,31 @@ def default_output(scale: str) -> Path:
     return RESULTS_ROOT / EXPERIMENT if scale == "paper" else RESULTS_ROOT / "scratch" / scale / EXPERIMENT
 
 
-def selected(keys: list[dict[str, Any]], domains: list[str], learners: list[str]) -> list[dict[str, Any]]:
+class NotInScale(ValueError):
+    """A ``--domain`` or ``--learner`` the scale does not hold; the message names those it does."""
+
+
+def selected(keys: list[dict[str, Any]], domains: Sequence[str], learners: Sequence[str]) -> list[dict[str, Any]]:
     """The keys on one of ``domains`` by one of ``learners`` (the report's labels, e.g. ``DQN n=3``),
-    in their order; an empty list selects all. A name the keys do not hold is an error naming those they do."""
+    in their order; an empty list selects all. A name the keys do not hold is a :class:`NotInScale`."""
     for wanted, held, option in ((domains, [key["domain"] for key in keys], "--domain"),
                                  (learners, [learner(key) for key in keys], "--learner")):
         unknown = [name for name in wanted if name not in held]
         if unknown:
             choices = ", ".join(repr(name) for name in dict.fromkeys(held))
-            raise ValueError(f"{option} {', '.join(map(repr, unknown))} is not in this scale; choose from {choices}")
+            raise NotInScale(f"{option} {', '.join(map(repr, unknown))} is not in this scale; choose from {choices}")
     return [key for key in keys if (not domains or key["domain"] in domains)
             and (not learners or learner(key) in learners)]
 
 
-def run(scale: str, out: Path, options: SweepOptions, domains: list[str] = (), learners: list[str] = ()
+def run(scale: str, out: Path, options: SweepOptions, domains: Sequence[str] = (), learners: Sequence[str] = ()
         ) -> list[dict[str, Any]]:
     """Run (or resume) the sweep of ``scale`` into ``out``, only the runs of ``domains`` and
     ``learners`` if given, and write the report from every run of the scale in the records."""
-    out.mkdir(parents=True, exist_ok=True)
     keys, path = make_keys(scale), out / "results.jsonl"
-    records = options.run(run_deep_ctrace, selected(keys, list(domains), list(learners)), path, "deep C-Trace runs")
+    chosen = selected(keys, domains, learners)  # before anything is written
+    out.mkdir(parents=True, exist_ok=True)
+    records = options.run(run_deep_ctrace, chosen, path, "deep C-Trace runs")
     if domains or learners:
         records = dataclasses.replace(options, report_only=True).run(run_deep_ctrace, keys, path, "deep C-Trace runs")
     write_report(records, scale, out)
@@ -70,10 +75,9 @@ def main(argv: list[str] | None = None) -> None:
     options = SweepOptions(args.backend, args.workers, args.ray_address, not args.no_progress, args.report_only)
     out = args.out or default_output(args.scale)
     try:
-        selected(make_keys(args.scale), args.domain, args.learner)
-    except ValueError as error:  # a name not in the scale: say which are
+        run(args.scale, out, options, args.domain, args.learner)
+    except NotInScale as error:
         parser.error(str(error))
-    run(args.scale, out, options, args.domain, args.learner)
     print((out / "report.md").read_text())
 
 

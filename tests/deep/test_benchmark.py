@@ -105,11 +105,13 @@ def test_a_filtered_run_runs_only_its_keys_and_reports_every_recorded_run_of_the
 
 @pytest.mark.parametrize("option, name, held", [("--domain", "Acrobot-v1", "'LunarLander-v3'"),
                                                 ("--learner", "DQN n=4", "'DQN n=10'")])
-def test_a_filter_outside_the_scale_names_what_it_holds(tiny_scale, capsys, option, name, held):
+def test_a_filter_outside_the_scale_names_what_it_holds_and_writes_nothing(tmp_path, tiny_scale, capsys, option,
+                                                                           name, held):
     with pytest.raises(SystemExit):
-        cli.main(["--scale", "quick", option, name, "--no-progress"])
+        cli.main(["--scale", "quick", "--out", str(tmp_path / "out"), option, name, "--no-progress"])
     error = capsys.readouterr().err
     assert f"{option} {name!r} is not in this scale" in error and held in error
+    assert not (tmp_path / "out").exists()
 
 
 def test_binned_curve_means_the_episodes_ending_in_each_bin():
@@ -204,8 +206,8 @@ def test_matched_n_is_ctrace_dqns_measured_mean_segment():
 
 @pytest.mark.parametrize("domain, n", [(MOUNTAINCAR, 17), (ACROBOT, 12), (LUNARLANDER, 13)])
 def test_matched_n_is_this_suites_own_ctrace_dqn_mean_segment(domain, n):
-    """MountainCar-v0, Acrobot-v1 and LunarLander-v3 had no earlier runs: the n of each is the mean over the suite's
-    own CTraceDQN runs there, every one of which finished before the first run of that n."""
+    """MountainCar-v0, Acrobot-v1 and LunarLander-v3 had no earlier runs: the n of each is the mean
+    over the suite's own CTraceDQN runs there, every one of which finished before the first run of that n."""
     records = [r for r in _committed() if r["key"]["domain"] == domain]
     ctrace = [r for r in records if r["key"]["algorithm"] == "ctrace_dqn"]
     matched = [r for r in records if r["key"]["settings"]["kwargs"].get("n_steps") == MATCHED_N[domain].n]
