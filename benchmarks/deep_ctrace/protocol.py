@@ -46,6 +46,8 @@ def dqn_n(n: int) -> Learner:
 
 #: SB3's n-step DQN at the two usual lengths
 N_STEPS = (3, 10)
+
+
 class MatchedN(NamedTuple):
     """The n of a domain's n-step DQN matched to CTraceDQN, and where it was measured."""
 
@@ -65,8 +67,9 @@ MATCHED_N: dict[str, MatchedN] = {
 
 def suite_learners(domain: str) -> list[Learner]:
     """Every learner of the comparison on ``domain`` (the matched n only where it was measured)."""
-    matched = [MATCHED_N[domain].n] if domain in MATCHED_N else []
-    n_steps = [*N_STEPS, *(n for n in matched if n not in N_STEPS)]
+    n_steps = list(N_STEPS)
+    if domain in MATCHED_N and MATCHED_N[domain].n not in n_steps:
+        n_steps.append(MATCHED_N[domain].n)
     return [DQN, *map(dqn_n, n_steps), CTRACE, PTRACE]
 
 
